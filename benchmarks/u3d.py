@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path[0] = str(ROOT)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
 
 import u3d  # noqa: E402
 from u3d import layout  # noqa: E402
@@ -48,7 +48,7 @@ kw = dict(vertex_matrix=a["positions"].astype(np.float64), face_matrix=a["faces"
 if "normals" in a: kw["v_normals_matrix"] = a["normals"].astype(np.float64)
 if "colors" in a: kw["v_color_matrix"] = a["colors"].astype(np.float64) / 255.0
 ms = pymeshlab.MeshSet(); ms.set_verbosity(False); ms.add_mesh(pymeshlab.Mesh(**kw))
-t = time.perf_counter(); ms.save_current_mesh(sys.argv[2]); dt = time.perf_counter() - t
+t = time.perf_counter(); ms.save_current_mesh(sys.argv[2], save_vertex_color="colors" in a); dt = time.perf_counter() - t
 print("RESULT " + json.dumps({"seconds": dt}))
 """
 
