@@ -276,13 +276,15 @@ class HtmlSettings(_Section):
     max_faces: int = Field(500_000, ge=100)
     """With lods = "auto": the largest level (faces) the page carries."""
     max_levels: int = Field(3, ge=1, le=8)
-    """With lods = "auto": how many levels the page carries (the viewer switches between them)."""
+    """With lods = "auto": how many levels the page carries (the viewer switches between them); they are
+    spread evenly in face count on a logarithmic scale, e.g. full, d10 and d1."""
     texture_size: int = Field(2048, ge=64, le=8192)
     """Largest texture edge in the page, in pixels (textures are downscaled to fit)."""
     texture_quality: int = Field(85, ge=10, le=100)
     """JPEG quality of the page's textures."""
-    position_bits: int = Field(16, ge=8, le=16)
-    """Quantisation of positions (14 bits: 0.6 mm steps on a 10 m facade; 16 bits: 0.15 mm)."""
+    position_bits: int = Field(14, ge=8, le=16)
+    """Quantisation of positions along the longest edge of the model (14 bits, as gltfpack: 0.6 mm steps
+    on a 10 m facade, 0.03 mm on a 50 cm bust; 16 bits: four times finer, about 10 % more data)."""
     uv_bits: int = Field(12, ge=8, le=16)
     """Quantisation of texture coordinates (12 bits: 1 step per texel of a 4096 px texture)."""
     watermark: str = ""

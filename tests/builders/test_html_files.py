@@ -17,7 +17,7 @@ from publisher.builders.html import bundle as bundle_module
 from publisher.builders.html.escape import csp_hash, script_json
 from publisher.builders.html.glb import glb_chunks
 from publisher.builders.html.glb_read import read_glb
-from publisher.builders.html.models import choose_lods, encode_lod
+from publisher.builders.html.models import choose_lods, log_spread, encode_lod
 from publisher.config import HtmlSettings
 from publisher.errors import ConfigError, StageError
 from publisher.model import Lod
@@ -42,7 +42,8 @@ def test_files_and_names(files):
 @pytest.mark.parametrize("n,textured", [(16, False), (2, True)])
 def test_glb_round_trip_one_node_per_segment(n, textured):
     mesh = three_boxes(n, textured=textured)
-    glb = encode_lod(Lod("x", mesh, "quadric"), SEGMENTS, HtmlSettings())
+    settings = HtmlSettings()
+    glb = encode_lod(Lod("x", mesh, "quadric"), SEGMENTS, settings)
     gltf, _ = glb_chunks(glb)
     assert {"KHR_meshopt_compression", "KHR_mesh_quantization"} <= set(gltf["extensionsRequired"])
     material = gltf["materials"][0]["pbrMetallicRoughness"]
@@ -50,7 +51,7 @@ def test_glb_round_trip_one_node_per_segment(n, textured):
     parts = read_glb(glb)
     assert [p.id for p in parts] == [s.id for s in SEGMENTS]
     lo = mesh.vertices.min(axis=0)
-    step = float(np.max(np.ptp(mesh.vertices, axis=0))) / 65535
+    step = float(np.max(np.ptp(mesh.vertices, axis=0))) / ((1 << settings.position_bits) - 1)
 
     def triangles(vertices, faces):  # each triangle as its 3 grid points, corners sorted, rows sorted
         grid = np.rint((vertices[faces] - lo) / step).astype(np.int64)  # (m, 3, 3)
@@ -128,6 +129,15 @@ def test_choose_lods(publication):
     assert [lod.name for lod in choose_lods(publication.lods, HtmlSettings(lods=("d2", "full")))] == ["full", "d2"]
     with pytest.raises(ConfigError, match=r"html.lods: no level named d99 \(levels: full, d25, d2\)"):
         choose_lods(publication.lods, HtmlSettings(lods=("d99",)))
+
+
+def test_auto_levels_are_spread_in_log_faces():
+    # the default levels of a 1 M-face scan: full, d75, d50, d25, d10, d1
+    counts = [1_000_000, 750_000, 500_000, 250_000, 100_000, 10_000]
+    assert log_spread(counts, 3) == [0, 4, 5]  # full, d10, d1 (not full, d50, d1)
+    assert log_spread(counts, 2) == [0, 5]
+    assert log_spread(counts, 6) == [0, 1, 2, 3, 4, 5]
+    assert log_spread([900, 800, 700, 10], 3) == [0, 2, 3]  # nearest to the middle in log scale, once each
 
 
 def test_missing_bundle_says_how_to_build_it(monkeypatch, tmp_path, publication):

@@ -12,15 +12,15 @@ from ...model import Lod, Segment, Texture
 from .geometry import position_grid, split_parts
 from .glb import GlbTexture, encode_glb
 
-__all__ = ["choose_lods", "encode_texture", "encode_lod"]
+__all__ = ["choose_lods", "log_spread", "encode_texture", "encode_lod"]
 
 
 def choose_lods(lods: tuple[Lod, ...], settings: HtmlSettings) -> list[Lod]:
     """The levels the page carries, most faces first.
 
     ``settings.lods`` names them, or is "auto": the quadric (and original) levels with at most
-    ``max_faces`` faces, thinned to ``max_levels`` spread evenly from the largest to the smallest
-    (remeshed variants only when nothing else fits). Point-cloud levels are skipped.
+    ``max_faces`` faces, thinned to ``max_levels`` spread evenly in log(faces) from the largest to the
+    smallest (see :func:`log_spread`; remeshed variants only when nothing else fits). Point-cloud levels are skipped.
     """
     by_name = {lod.name: lod for lod in lods}
     if settings.lods != "auto":
@@ -40,9 +40,25 @@ def choose_lods(lods: tuple[Lod, ...], settings: HtmlSettings) -> list[Lod]:
             chosen = [smallest]
         chosen.sort(key=lambda lod: -lod.mesh.n_faces)
         if len(chosen) > settings.max_levels:
-            keep = np.unique(np.rint(np.linspace(0, len(chosen) - 1, settings.max_levels)).astype(int))
-            chosen = [chosen[i] for i in keep]
+            chosen = [chosen[i] for i in log_spread([lod.mesh.n_faces for lod in chosen], settings.max_levels)]
     return sorted(chosen, key=lambda lod: -lod.mesh.n_faces)
+
+
+def log_spread(face_counts: list[int], k: int) -> list[int]:
+    """Indices of ``k`` of the levels (face counts in decreasing order), always the first and the last,
+    the others nearest to an even spacing of log(faces) between them; each level is picked once.
+
+    Carrying full, d10 and d1 costs 1.11 times the full level's data, where full, d50 and d1 cost 1.51
+    times: the smaller levels exist so a weak device can draw something at once, and a factor of ten
+    between neighbours is what screen-size switching needs."""
+    logs = np.log(np.maximum(np.asarray(face_counts, np.float64), 1.0))
+    targets = np.linspace(logs[0], logs[-1], k)
+    picked: list[int] = [0]
+    for target in targets[1:-1]:
+        free = [i for i in range(1, len(logs) - 1) if i not in picked]
+        picked.append(min(free, key=lambda i: (abs(logs[i] - target), i)))
+    picked.append(len(logs) - 1)
+    return sorted(set(picked))
 
 
 def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
