@@ -287,11 +287,16 @@ class HtmlSettings(_Section):
     on a 10 m facade, 0.03 mm on a 50 cm bust; 16 bits: four times finer, about 10 % more data)."""
     uv_bits: int = Field(12, ge=8, le=16)
     """Quantisation of texture coordinates (12 bits: 1 step per texel of a 4096 px texture)."""
+    codec: Literal["meshopt", "draco", "auto"] = "auto"
+    """Geometry compression of the page's levels: "meshopt" (KHR_meshopt_compression, decoder inside
+    the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder, about
+    75 KB), or "auto": whichever makes the smaller page, decoder included. TODO measured."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True
-    """Gzip each level's model data, and the single file's viewer script, before base64 (unpacked in the
-    page with DecompressionStream)."""
+    """Gzip each level's model data, and the single file's viewer script, and write them as base-128
+    text (unpacked in the page with DecompressionStream); off: plain base64 and an inline viewer, for
+    debugging."""
 
     _power_of_two = field_validator("texture_size")(lambda cls, value: _check_power_of_two(value))
 

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
+from publisher.builders.html.escape import base128_bytes
 from publisher.builders.html import bundle as bundle_module
 from publisher.builders.html.escape import csp_hash, script_json
 from publisher.builders.html.glb import glb_chunks
@@ -31,7 +32,7 @@ def files(publication):
 
 def _payloads(html: str) -> dict[str, bytes]:
     blocks = re.findall(r'<script type="application/octet-stream" data-lod="([^"]+)">([^<]*)</script>', html)
-    return {name: gzip.decompress(base64.b64decode(text)) for name, text in blocks}
+    return {name: gzip.decompress(base128_bytes(text)) for name, text in blocks}
 
 
 def test_files_and_names(files):

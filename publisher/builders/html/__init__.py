@@ -2,15 +2,17 @@
 self-contained file) and ``<id>-email.zip`` (that file, zipped for e-mail gateways).
 
 Every level the page carries is a meshopt-compressed, quantised GLB with one node per segment, put in
-the page as base64 (of gzip); the viewer (three.js bundled by esbuild, ``templates/html/src``) unpacks
+the page as text (base-128 of gzip in the single file, base64 in the folder's model.js); the viewer (three.js bundled by esbuild, ``templates/html/src``) unpacks
 it in memory. The page makes no network request: a Content-Security-Policy forbids them.
 """
 
 from __future__ import annotations
 
+import gzip
+
 from ...publication import Publication
 from .bundle import bundle_path, viewer_script
-from .escape import payload_text, script_json
+from .escape import as_text, script_json
 from .models import choose_lods, encode_lod
 from .package import deterministic_zip
 from .page import Payload, render_page
@@ -32,18 +34,21 @@ def build_html(publication: Publication) -> dict[str, bytes]:
     settings = publication.project.html
     viewer = viewer_script()
     lods = choose_lods(publication.lods, settings)
-    payloads = []
+    inline, scripts = [], []  # base-128 in the single file's blocks; base64 in model.js's strings
     for lod in lods:
         glb = encode_lod(lod, publication.segments, settings)
-        text, encoding = payload_text(glb, settings.compress_payload)
-        payloads.append(Payload(lod.name, text, encoding, len(glb)))
+        packed = gzip.compress(glb, compresslevel=9, mtime=0) if settings.compress_payload else glb
+        prefix = "gzip+" if settings.compress_payload else ""
+        text = "base128" if settings.compress_payload else "base64"  # the boot script decodes base-128
+        inline.append(Payload(lod.name, as_text(packed, text), prefix + text, len(glb)))
+        scripts.append(Payload(lod.name, as_text(packed, "base64"), prefix + "base64", len(glb)))
     ident = publication.identifier
-    single = render_page(publication, lods, payloads, viewer, single=True).encode("utf-8")
-    folder = render_page(publication, lods, payloads, viewer, single=False).encode("utf-8")
+    single = render_page(publication, lods, inline, viewer, single=True).encode("utf-8")
+    folder = render_page(publication, lods, scripts, viewer, single=False).encode("utf-8")
     return {
         "html/index.html": folder,
         "html/viewer.js": viewer.encode("utf-8"),
-        "html/model.js": model_script(payloads).encode("ascii"),
+        "html/model.js": model_script(scripts).encode("ascii"),
         f"{ident}.html": single,
         f"{ident}-email.zip": deterministic_zip({f"{ident}.html": single}),
     }

@@ -26,7 +26,8 @@ TEMPLATE = "html/page.html.j2"
 
 @dataclass(frozen=True)
 class Payload:
-    """One level's model data in the page: ``text`` is base64, ``encoding`` "base64" or "gzip+base64"."""
+    """One level's model data in the page: ``text`` in ``encoding``, "[gzip+]base128" (the single file's
+    blocks) or "[gzip+]base64" (model.js); ``glb_bytes`` the size of the GLB itself."""
 
     name: str
     text: str
@@ -100,13 +101,13 @@ def _segment_view(segment: Segment) -> dict:
 
 
 def boot_script() -> str:
-    """The single file's only inline script: unpacks the gzip + base64 viewer and runs it."""
+    """The single file's only inline script: unpacks the gzip + base-128 viewer and runs it."""
     return (resource_dir("templates") / "html" / "boot.js").read_text(encoding="utf-8")
 
 
 def render_page(publication: Publication, lods: list[Lod], payloads: list[Payload], viewer: str, *,
                 single: bool) -> str:
-    """The HTML text: ``single`` inlines the payloads and the viewer (gzip + base64 run by the boot
+    """The HTML text: ``single`` inlines the payloads and the viewer (gzip + base-128 run by the boot
     script when ``html.compress_payload``, else as plain inline code); otherwise the page loads
     ``model.js`` and ``viewer.js`` from beside itself (classic scripts work from file://)."""
     project = publication.project
@@ -122,10 +123,10 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}
                  for lod in lods],
         "config_json": script_json(page_config(publication, lods, payloads)),
-        "payloads": payloads if single else [],
+        "payloads": [{"name": p.name, "text": Markup(p.text)} for p in payloads] if single else [],
         "script_files": [] if single else ["model.js", "viewer.js"],
         "inline_scripts": [Markup(code) for code in inline],
-        "viewer_block": payload_text(viewer.encode("utf-8"), True)[0] if packed else "",
+        "viewer_block": Markup(payload_text(viewer.encode("utf-8"), True)[0]) if packed else "",
     }
     template = _environment(str(resource_dir("templates"))).get_template(TEMPLATE)
     return template.render(context)

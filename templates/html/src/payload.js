@@ -1,6 +1,7 @@
-// Model payloads carried by the page: base64 text (optionally of gzip bytes) in a non-executed
-// <script type="application/octet-stream"> block (single file) or in window.HP_MODELS set by the classic
-// script model.js (folder). Nothing here makes a request: file:// pages may not fetch.
+// Model payloads carried by the page: base-128 text (of gzip bytes) in a non-executed
+// <script type="application/octet-stream"> block (single file; decoded by the boot script's
+// window.heritageBase128), or base64 text in window.HP_MODELS set by the classic script model.js
+// (folder). Nothing here makes a request: file:// pages may not fetch.
 
 /** Bytes of a base64 string (Uint8Array.fromBase64 where the browser has it). */
 export function fromBase64(text) {
@@ -21,7 +22,7 @@ export async function gunzip(bytes) {
   return new Uint8Array(await new Response(stream).arrayBuffer());
 }
 
-/** The base64 text of level `name`: from its octet-stream block, else from model.js. */
+/** The text of level `name`: from its octet-stream block, else from model.js. */
 function payloadText(name) {
   const block = document.querySelector(`script[type="application/octet-stream"][data-lod="${CSS.escape(name)}"]`);
   if (block) return block.textContent;
@@ -30,9 +31,16 @@ function payloadText(name) {
   throw new Error(`the model data of level "${name}" is missing (model.js not beside the page?)`);
 }
 
+/** The bytes of a level's text in `encoding` ("[gzip+]base128" or "[gzip+]base64"). */
+function textBytes(text, encoding) {
+  if (!encoding.endsWith('base128')) return fromBase64(text);
+  if (typeof window.heritageBase128 !== 'function') throw new Error('the page lacks its base-128 decoder');
+  return window.heritageBase128(text);
+}
+
 /** The GLB bytes (ArrayBuffer) of a level, described by config.lods[i] ({name, encoding}). */
 export async function loadPayload(level) {
-  const bytes = fromBase64(payloadText(level.name));
-  const glb = level.encoding === 'gzip+base64' ? await gunzip(bytes) : bytes;
+  const bytes = textBytes(payloadText(level.name), level.encoding);
+  const glb = level.encoding.startsWith('gzip+') ? await gunzip(bytes) : bytes;
   return glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength);
 }
