@@ -56,8 +56,11 @@ def test_specials_and_injections_appear_as_text(hostile):
     _, _, text = hostile
     assert SPECIALS in text
     assert "a--b" in text
+    def joined(t):  # long tokens may break across lines, and pdftotext drops a hyphen that ends a line
+        return t.replace(" ", "").replace("-", "")
+
     for attempt in INJECTIONS:
-        assert attempt in text, attempt
+        assert joined(attempt) in joined(text), attempt
     assert r"Scheda \catcode" in text and "& 100% {x}" in text  # a link label, wrapped in its table cell
     assert r"{\bf bold} \\ newline" in text
 
@@ -107,3 +110,48 @@ def test_link_targets_survive_unchanged(hostile):
         uris = {str(a.A.URI) for p in pdf.pages for a in p.obj.get("/Annots", [])
                 if a.get("/Subtype") == "/Link" and "/A" in a and a.A.get("/S") == "/URI"}
     assert "https://example.org/a?b=1&c=%41#x" in uris
+
+
+LONG_WORD = "Inventarnummer_" + "".join(f"{i:03d}" for i in range(40))  # 135 characters, no break point
+LONG_URL = "https://example.org/" + "/".join(f"collezione{i}" for i in range(12)) + "?scheda=" + "9" * 40
+
+
+def long_publication(program: str):
+    segments = (
+        Segment(code=0, id="base", name=LONG_WORD, description=f"See {LONG_URL} and {LONG_WORD}.",
+                colour=(200, 80, 40), material="Marmo" + "x" * 60, period="1" * 50,
+                links=(Link(LONG_URL, LONG_URL),)),
+        *SEGMENTS[1:],
+    )
+    return publication(segments=segments, title="Statua " + LONG_WORD, institution=LONG_WORD,
+                       creators=[LONG_WORD], attribution=LONG_URL, pdf={"tex_engine": program},
+                       acquisition={"method": LONG_WORD, "notes": LONG_URL})
+
+
+def word_boxes(pdf_path: Path) -> list[tuple[int, float, float, str]]:
+    """(page, x_max, page width, word) of every word pdftotext finds."""
+    import re
+    import subprocess
+
+    html = subprocess.run(["pdftotext", "-bbox", str(pdf_path), "-"], check=True, capture_output=True,
+                          timeout=60).stdout.decode("utf-8", "replace")
+    boxes = []
+    for number, page in enumerate(html.split("<page ")[1:]):
+        width = float(re.search(r'width="([\d.]+)"', page).group(1))
+        for x_max, word in re.findall(r'<word xMin="[\d.]+" yMin="[\d.]+" xMax="([\d.]+)" yMax="[\d.]+">([^<]*)</word>', page):
+            boxes.append((number, float(x_max), width, word))
+    return boxes
+
+
+@pytest.mark.parametrize("engine,program", [pytest.param("native", "auto", id="native"),
+                                            *[pytest.param(*p.values, id=p.values[1], marks=p.marks) for p in TEX]])
+def test_long_unbreakable_strings_stay_on_the_page(engine, program):
+    result = build_pdf(long_publication(program), engine)
+    path = ARTIFACTS / f"long-{program if engine == 'latex' else engine}.pdf"
+    path.write_bytes(result.data)
+    render_pages(path, path.with_suffix(""), 60)
+    boxes = word_boxes(path)
+    outside = [(page, round(x), word[:30]) for page, x, width, word in boxes if x > width - 20]
+    assert not outside, outside  # every word ends inside the right margin (20 pt)
+    text = "".join(word for *_, word in boxes)
+    assert LONG_WORD in text.replace("-", "")  # broken across lines, still all there

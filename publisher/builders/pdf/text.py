@@ -77,11 +77,36 @@ _LATEX = {
 _LATEX_RE = re.compile("|".join(re.escape(k) for k in _LATEX))
 
 
+LONG_TOKEN = 20
+"""Tokens (runs without spaces) longer than this get line-break points: TeX cannot hyphenate an
+inventory number, a URL or a file name, and such a token would run out of its table cell."""
+_AFTER_SEPARATOR = re.compile(r"(?<=[/._\-:?=&,;#+])")
+_CHUNK = 10
+_SOFT_BREAK = r"\penalty0{}"  # a legal line break that adds no space and no hyphen
+_HARD_BREAK = r"\penalty500{}"  # the same inside a long run of letters or digits, less welcome
+
+
+def _escape_plain(text: str) -> str:
+    return _LATEX_RE.sub(lambda m: _LATEX[m.group(0)], text)
+
+
+def _escape_long(token: str) -> str:
+    """A long token, escaped, with breaks after separators and every ``_CHUNK`` characters of a run
+    without them."""
+    pieces = []
+    for part in _AFTER_SEPARATOR.split(token):
+        runs = [part[i:i + _CHUNK] for i in range(0, len(part), _CHUNK)] if len(part) > LONG_TOKEN else [part]
+        pieces.append(_HARD_BREAK.join(_escape_plain(run) for run in runs))
+    return _SOFT_BREAK.join(piece for piece in pieces if piece)
+
+
 def latex_escape(text: str) -> str:
     """``text`` as LaTeX that typesets exactly these characters and can run no command: the ten
-    specials and the characters that form ligatures or optional arguments are replaced by commands.
-    Apply :func:`displayable` first."""
-    return _LATEX_RE.sub(lambda m: _LATEX[m.group(0)], str(text))
+    specials and the characters that form ligatures or optional arguments are replaced by commands,
+    and tokens longer than :data:`LONG_TOKEN` characters get line-break points. Apply
+    :func:`displayable` first."""
+    return "".join(_escape_long(t) if len(t) > LONG_TOKEN else _escape_plain(t)
+                   for t in re.split(r"(\s+)", str(text)))
 
 
 def tex_finalize(coverage: frozenset[int]):
