@@ -287,10 +287,14 @@ class HtmlSettings(_Section):
     on a 10 m facade, 0.03 mm on a 50 cm bust; 16 bits: four times finer, about 10 % more data)."""
     uv_bits: int = Field(12, ge=8, le=16)
     """Quantisation of texture coordinates (12 bits: 1 step per texel of a 4096 px texture)."""
-    codec: Literal["meshopt", "draco", "auto"] = "auto"
-    """Geometry compression of the page's levels: "meshopt" (KHR_meshopt_compression, decoder inside
-    the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder, about
-    75 KB), or "auto": whichever makes the smaller page, decoder included. TODO measured."""
+    codec: Literal["meshopt", "draco", "auto"] = "meshopt"
+    """Geometry compression of the page's levels: "meshopt" (KHR_meshopt_compression; its decoder is
+    inside the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder,
+    about 85 KB), or "auto": whichever makes the smaller single file, decoder included. Draco's geometry is
+    about 40 % smaller, but it decodes 15-30 times slower (in headless Chromium, 100k faces: meshopt
+    3 ms, Draco 40-120 ms), so a 400k-face level misses the 50 ms decode target by far; meshopt pages
+    already stay under a quarter of the PLY. Choose "auto" or "draco" when the file size matters more
+    than opening speed (an e-mail budget)."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True
@@ -601,8 +605,9 @@ class Outputs(_Section):
     """What the build writes."""
 
     lod_meshes: tuple[Literal["ply", "glb"], ...] = ("ply", "glb")
-    """Mesh files written for every level under ``lods/``: "ply" (binary PLY, with ``<level>.png``
-    when textured) and "glb" (glTF 2.0 binary, texture embedded, one node per segment)."""
+    """Mesh files written for every level under ``lods/``: "ply" (binary PLY naming its texture file:
+    the input's own JPEG or PNG, once, when the levels share it unchanged; ``<level>.png`` when baked)
+    and "glb" (glTF 2.0 binary, texture embedded, one node per segment)."""
     redistribution: Literal["auto", "allowed", "forbidden"] = "auto"
     """Whether the level meshes (``lods/``) may be handed on: "auto" decides from ``object.licence``
     (left out for rightsstatements.org In Copyright statements, "LicenseRef-" licences and

@@ -73,16 +73,17 @@ def _corners(faces: np.ndarray, uvs: np.ndarray | None):
     return unique["v"], inverse.reshape(-1, 3), flat[first]
 
 
-def encode_lod_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray, png: bytes | None = None) -> bytes:
-    """GLB bytes of ``lod`` (faces required); ``png`` is the encoded texture of a textured level."""
+def encode_lod_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray,
+                   image: tuple[bytes, str] | None = None) -> bytes:
+    """GLB bytes of ``lod`` (faces required); ``image`` is the encoded texture of a textured level and
+    its mime type ("image/png" or "image/jpeg")."""
     mesh = lod.mesh
     buffer = _Buffer()
-    textured = png is not None and mesh.uvs is not None
+    textured = image is not None and mesh.uvs is not None
     gltf: dict = {"asset": {"version": "2.0", "generator": "heritage-publisher"}, "scene": 0}
     material: dict = {"name": "scan", "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0}}
     if textured:
-        texture = mesh.texture
-        data, mime = (texture.encoded, texture.mime) if texture.encoded else (png, "image/png")
+        data, mime = image
         gltf["images"] = [{"bufferView": buffer.view(data), "mimeType": mime}]
         gltf["samplers"] = [{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}]
         gltf["textures"] = [{"sampler": 0, "source": 0}]

@@ -34,7 +34,7 @@ from .stages.lods import make_lods
 from .stages.qa import measure_lods
 from .stages.reconstruct import ReconstructionReport, reconstruct
 
-__all__ = ["BuildResult", "build", "surface_of", "colour_source", "texture_lods", "lod_files", "encode_png",
+__all__ = ["BuildResult", "build", "surface_of", "colour_source", "texture_lods", "texture_files", "lod_files", "encode_png",
            "delivered_meshes", "meshes_withheld"]
 
 
@@ -110,24 +110,51 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
     return out
 
 
-def lod_files(lods: list[Lod], scan: Scan, segments: tuple[Segment, ...] = (), glb: bool = False) -> dict[str, bytes]:
-    """``lods/<name>.ply`` for every level (binary PLY; absolute coordinates when georeferenced),
-    ``lods/<name>.png`` for textured ones (encoded in threads: zlib releases the GIL) and, with ``glb``,
-    ``lods/<name>.glb`` (glTF binary, one node per segment) for every level with faces."""
+def texture_files(lods: list[Lod]) -> dict[str, tuple[str, bytes, str]]:
+    """Level name -> (file name under lods/, bytes, mime) of its texture, for the textured levels.
+
+    A texture read from a file and never changed (the levels of a textured mesh share it) is written
+    once, as its own bytes, named after the first level using it (``full.jpg``): re-encoding a JPEG
+    as PNG made a 2 MB photograph 13 MB, once per level. A baked texture is a PNG per level
+    (encoded in threads: zlib releases the GIL)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    textured = [lod for lod in lods if lod.mesh.texture is not None]
+    out: dict[str, tuple[str, bytes, str]] = {}
+    passed: dict[int, tuple[str, bytes, str]] = {}  # id(texture) -> its file
+    baked = []
+    for lod in lods:
+        texture = lod.mesh.texture
+        if texture is None:
+            continue
+        if texture.encoded is not None and texture.mime in ("image/jpeg", "image/png"):
+            if id(texture) not in passed:
+                suffix = ".jpg" if texture.mime == "image/jpeg" else ".png"
+                passed[id(texture)] = (f"{lod.name}{suffix}", texture.encoded, texture.mime)
+            out[lod.name] = passed[id(texture)]
+        else:
+            baked.append(lod)
     with ThreadPoolExecutor(max_workers=2) as pool:
-        pngs = dict(zip((lod.name for lod in textured),
-                        pool.map(lambda lod: encode_png(lod.mesh.texture.image), textured)))
+        pngs = pool.map(lambda lod: encode_png(lod.mesh.texture.image), baked)
+        for lod, png in zip(baked, pngs):
+            out[lod.name] = (f"{lod.name}.png", png, "image/png")
+    return out
+
+
+def lod_files(lods: list[Lod], scan: Scan, segments: tuple[Segment, ...] = (), glb: bool = False) -> dict[str, bytes]:
+    """``lods/<name>.ply`` for every level (binary PLY; absolute coordinates when georeferenced), the
+    textures they name (see :func:`texture_files`) and, with ``glb``, ``lods/<name>.glb`` (glTF binary,
+    one node per segment, texture embedded) for every level with faces."""
+    textures = texture_files(lods)
     files: dict[str, bytes] = {}
     for lod in lods:
-        texture_name = f"{lod.name}.png" if lod.name in pngs else None
-        if texture_name:
-            files[f"lods/{texture_name}"] = pngs[lod.name]
-        files[f"lods/{lod.name}.ply"] = write_ply(lod.mesh, origin=scan.origin, texture_file=texture_name)
+        texture = textures.get(lod.name)
+        if texture:
+            files[f"lods/{texture[0]}"] = texture[1]
+        files[f"lods/{lod.name}.ply"] = write_ply(lod.mesh, origin=scan.origin,
+                                                  texture_file=texture[0] if texture else None)
         if glb and segments and not lod.mesh.is_point_cloud:
-            files[f"lods/{lod.name}.glb"] = encode_lod_glb(lod, segments, scan.origin, pngs.get(lod.name))
+            files[f"lods/{lod.name}.glb"] = encode_lod_glb(lod, segments, scan.origin,
+                                                           texture[1:] if texture else None)
     return files
 
 
@@ -153,7 +180,7 @@ def delivered_meshes(meshes: dict[str, bytes], project: Project) -> dict[str, by
     if meshes_withheld(project):
         return {}
     formats = set(project.outputs.lod_meshes)
-    keep = {"ply": (".ply", ".png"), "glb": (".glb",)}
+    keep = {"ply": (".ply", ".png", ".jpg"), "glb": (".glb",)}
     suffixes = tuple(s for f in formats for s in keep[f])
     return {name: data for name, data in meshes.items() if name.endswith(suffixes)}
 

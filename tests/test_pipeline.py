@@ -103,3 +103,37 @@ def test_output_cannot_replace_an_input(tmp_path, small_column_ply):
     result = cli("build", project, "-o", tmp_path)
     assert result.code == 4 and "would replace an input" in result.err
     assert project.exists()
+
+
+def test_an_unchanged_jpeg_texture_is_written_once_as_itself(tmp_path):
+    """The levels of a textured scan share its photograph: lods/ holds it once, byte for byte, and every
+    PLY names it (a PNG of a 2 MB JPEG was 13 MB, once per level); a baked texture stays a PNG."""
+    import io
+
+    from PIL import Image
+
+    from publisher.model import Lod, Mesh, Scan, Texture
+    from publisher.pipeline import lod_files
+
+    rng = np.random.default_rng(1)
+    pixels = rng.integers(0, 255, (64, 64, 3), dtype=np.uint8)
+    buffer = io.BytesIO()
+    Image.fromarray(pixels).save(buffer, format="JPEG", quality=90)
+    photo = Texture(np.asarray(Image.open(io.BytesIO(buffer.getvalue())).convert("RGB")), buffer.getvalue(),
+                    "image/jpeg")
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float64)
+    faces = np.array([[0, 1, 2], [1, 3, 2]], np.int32)
+    uvs = vertices[faces][:, :, :2].astype(np.float32)
+    mesh = Mesh(vertices=vertices, faces=faces, uvs=uvs, texture=photo)
+    baked = mesh.with_(texture=Texture(pixels))
+    lods = [Lod("full", mesh, "original"), Lod("d50", mesh.with_(faces=faces[:1], uvs=uvs[:1], labels=np.zeros(1, np.int32)), "quadric"),
+            Lod("d10", baked, "quadric")]
+    files = lod_files(lods, Scan(mesh, np.zeros(3), (), "ply"), glb=False)
+    assert sorted(files) == ["lods/d10.ply", "lods/d10.png", "lods/d50.ply", "lods/full.jpg", "lods/full.ply"]
+    assert files["lods/full.jpg"] == buffer.getvalue()
+    for name, data in files.items():
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        (tmp_path / name).write_bytes(data)
+    for level, image in (("full", photo.image), ("d50", photo.image), ("d10", pixels)):
+        read = read_scan(tmp_path / "lods" / f"{level}.ply").mesh
+        assert np.array_equal(read.texture.image[..., :3], image), level
