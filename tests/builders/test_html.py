@@ -21,23 +21,6 @@ pytestmark = pytest.mark.browser
 
 
 @pytest.fixture(scope="session")
-def playwright():
-    require_chromium()
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        yield p
-
-
-@pytest.fixture(scope="session")
-def browser(playwright):
-    """Debian's chromium with the flags of WEB.md (Playwright gives each launch a fresh profile)."""
-    instance = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
-    yield instance
-    instance.close()
-
-
-@pytest.fixture(scope="session")
 def deliverables(tmp_path_factory, publication):
     """The built files of the test publication, written to a folder (as the build would)."""
     out = tmp_path_factory.mktemp("html-out")

@@ -1,7 +1,8 @@
 """The offline WebGL deliverable: ``html/`` (a folder of classic scripts), ``<id>.html`` (one
 self-contained file) and ``<id>-email.zip`` (that file, zipped for e-mail gateways).
 
-Every level the page carries is a meshopt-compressed, quantised GLB with one node per segment, put in
+Every level the page carries is a quantised GLB with one node per segment, its geometry compressed with
+meshopt or Draco (``html.codec``; a Draco page also carries Draco's decoder), put in
 the page as text (base-128 of gzip in the single file, base64 in the folder's model.js); the viewer (three.js bundled by esbuild, ``templates/html/src``) unpacks
 it in memory. The page makes no network request: a Content-Security-Policy forbids them.
 """
@@ -12,12 +13,13 @@ import gzip
 
 from ...publication import Publication
 from .bundle import bundle_path, viewer_script
+from .draco import DracoDecoder, decoder_files
 from .escape import as_text, script_json
-from .models import choose_lods, encode_lod
+from .models import choose_lods, encode_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
 
-__all__ = ["build_html", "model_script", "bundle_path"]
+__all__ = ["build_html", "model_script", "draco_script", "bundle_path"]
 
 
 def model_script(payloads: list[Payload]) -> str:
@@ -29,26 +31,46 @@ def model_script(payloads: list[Payload]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def draco_script(decoder: DracoDecoder, compress: bool) -> str:
+    """``draco_decoder.js`` of the folder variant: Draco's wrapper (a classic script defining
+    ``DracoDecoderModule``) and its wasm as base64 (of gzip when ``compress``) in ``window.HP_DRACO_WASM``."""
+    data = gzip.compress(decoder.wasm, compresslevel=9, mtime=0) if compress else decoder.wasm
+    encoding = "gzip+base64" if compress else "base64"
+    return (decoder.wrapper.rstrip() + "\n" + f"window.HP_DRACO_WASM = {{encoding: \"{encoding}\", "
+            f"text: \"{as_text(data, 'base64')}\"}};\n")
+
+
+def _page_bytes(data: bytes, compress: bool) -> int:
+    """What ``data`` weighs in the single file: base-128 of gzip, or plain base64."""
+    packed = gzip.compress(data, compresslevel=9, mtime=0) if compress else data
+    return len(as_text(packed, "base128" if compress else "base64").encode("utf-8"))
+
+
 def build_html(publication: Publication) -> dict[str, bytes]:
     """The HTML deliverables of ``publication``: {relative path: bytes}."""
     settings = publication.project.html
     viewer = viewer_script()
     lods = choose_lods(publication.lods, settings)
+    codec, glbs = encode_levels(lods, publication.segments, settings,
+                                lambda data: _page_bytes(data, settings.compress_payload))
+    decoder = decoder_files() if codec == "draco" else None
     inline, scripts = [], []  # base-128 in the single file's blocks; base64 in model.js's strings
-    for lod in lods:
-        glb = encode_lod(lod, publication.segments, settings)
+    for lod, glb in zip(lods, glbs):
         packed = gzip.compress(glb, compresslevel=9, mtime=0) if settings.compress_payload else glb
         prefix = "gzip+" if settings.compress_payload else ""
         text = "base128" if settings.compress_payload else "base64"  # the boot script decodes base-128
         inline.append(Payload(lod.name, as_text(packed, text), prefix + text, len(glb)))
         scripts.append(Payload(lod.name, as_text(packed, "base64"), prefix + "base64", len(glb)))
     ident = publication.identifier
-    single = render_page(publication, lods, inline, viewer, single=True).encode("utf-8")
-    folder = render_page(publication, lods, scripts, viewer, single=False).encode("utf-8")
-    return {
+    single = render_page(publication, lods, inline, viewer, single=True, decoder=decoder).encode("utf-8")
+    folder = render_page(publication, lods, scripts, viewer, single=False, decoder=decoder).encode("utf-8")
+    files = {
         "html/index.html": folder,
         "html/viewer.js": viewer.encode("utf-8"),
         "html/model.js": model_script(scripts).encode("ascii"),
         f"{ident}.html": single,
         f"{ident}-email.zip": deterministic_zip({f"{ident}.html": single}),
     }
+    if decoder is not None:
+        files["html/draco_decoder.js"] = draco_script(decoder, settings.compress_payload).encode("utf-8")
+    return files

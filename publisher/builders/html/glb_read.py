@@ -1,6 +1,7 @@
-"""The reader twin of :mod:`.glb`: a meshopt-compressed, quantised GLB back to arrays in scan units.
+"""The reader twin of :mod:`.glb` and :mod:`.draco`: a meshopt-compressed, quantised GLB, or one with
+Draco primitives (decoded by DracoPy), back to arrays in scan units.
 
-Reads only what :func:`.glb.encode_glb` writes (one root node with translation/scale, one child node
+Reads only what :func:`.glb.encode_glb` and :func:`.draco.encode_draco_glb` write (one root node with translation/scale, one child node
 with one triangle primitive per segment); used by the tests and the benchmark.
 """
 
@@ -11,6 +12,7 @@ from dataclasses import dataclass
 import meshopt
 import numpy as np
 
+from .draco import DRACO
 from .glb import MESHOPT, glb_chunks
 
 __all__ = ["GlbPart", "read_glb"]
@@ -22,12 +24,13 @@ _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 @dataclass(frozen=True, eq=False)
 class GlbPart:
     """One segment node: vertices (n, 3) float64 in scan units, faces (m, 3) int64, normals (n, 3)
-    float32, colors (n, 3) uint8 or None, uvs (n, 2) float32 (glTF orientation) or None."""
+    float32 (None when a Draco level leaves them to the viewer), colors (n, 3) uint8 or None, uvs (n, 2)
+    float32 (glTF orientation) or None."""
 
     id: str
     vertices: np.ndarray
     faces: np.ndarray
-    normals: np.ndarray
+    normals: np.ndarray | None
     colors: np.ndarray | None
     uvs: np.ndarray | None
 
@@ -58,6 +61,23 @@ def _accessor(gltf: dict, binary: bytes, index: int) -> np.ndarray:
     return values
 
 
+def _draco(primitive: dict, gltf: dict, binary: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray | None,
+                                                                np.ndarray | None, np.ndarray | None]:
+    """Positions, faces, normals, colours and UVs of a KHR_draco_mesh_compression primitive."""
+    import DracoPy
+
+    ext = primitive["extensions"][DRACO]
+    view = gltf["bufferViews"][ext["bufferView"]]
+    start = view.get("byteOffset", 0)
+    mesh = DracoPy.decode(binary[start: start + view["byteLength"]])
+    arrays = {name: mesh.get_attribute_by_unique_id(uid)["data"] for name, uid in ext["attributes"].items()}
+    colors = arrays.get("COLOR_0")
+    return (np.asarray(arrays["POSITION"], np.float64), np.asarray(mesh.faces, np.int64).reshape(-1, 3),
+            None if "NORMAL" not in arrays else np.asarray(arrays["NORMAL"], np.float32),
+            None if colors is None else np.asarray(colors, np.uint8)[:, :3],
+            None if "TEXCOORD_0" not in arrays else np.asarray(arrays["TEXCOORD_0"], np.float32))
+
+
 def read_glb(data: bytes) -> list[GlbPart]:
     """The segment parts of a GLB written by :func:`.glb.encode_glb`, in node order."""
     gltf, binary = glb_chunks(data)
@@ -68,6 +88,11 @@ def read_glb(data: bytes) -> list[GlbPart]:
     for child in root["children"]:
         node = gltf["nodes"][child]
         primitive = gltf["meshes"][node["mesh"]]["primitives"][0]
+        if DRACO in primitive.get("extensions", {}):
+            positions, faces, normals, colors, uvs = _draco(primitive, gltf, binary)
+            parts.append(GlbPart(id=node["name"], vertices=positions * scale + offset, faces=faces,
+                                 normals=normals, colors=colors, uvs=uvs))
+            continue
         attrs = primitive["attributes"]
         positions = _accessor(gltf, binary, attrs["POSITION"]).astype(np.float64)
         colors = None

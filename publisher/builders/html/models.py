@@ -1,18 +1,22 @@
-"""Which levels the page carries, and each one as a GLB (meshopt, quantised, JPEG texture)."""
+"""Which levels the page carries, and each one as a GLB (meshopt or Draco, quantised, JPEG texture)."""
 
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 
 import numpy as np
 
 from ...config import HtmlSettings
 from ...errors import ConfigError
 from ...model import Lod, Segment, Texture
+from .draco import decoder_files, encode_draco_glb
 from .geometry import position_grid, split_parts
 from .glb import GlbTexture, encode_glb
 
-__all__ = ["choose_lods", "log_spread", "encode_texture", "encode_lod"]
+__all__ = ["choose_lods", "log_spread", "encode_texture", "encode_lod", "encode_levels", "CODECS"]
+
+CODECS = ("meshopt", "draco")
 
 
 def choose_lods(lods: tuple[Lod, ...], settings: HtmlSettings) -> list[Lod]:
@@ -76,8 +80,11 @@ def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
     return GlbTexture(buffer.getvalue(), "image/jpeg")
 
 
-def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings) -> bytes:
-    """The GLB of one level: a node per segment named by its id (see :func:`.glb.encode_glb`)."""
+def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings, codec: str = "meshopt") -> bytes:
+    """The GLB of one level: a node per segment named by its id, ``codec`` "meshopt"
+    (:func:`.glb.encode_glb`) or "draco" (:func:`.draco.encode_draco_glb`), on the same position grid."""
+    if codec not in CODECS:
+        raise ValueError(f"unknown codec {codec!r}")
     mesh = lod.mesh
     grid = position_grid(mesh, settings.position_bits)
     parts = split_parts(mesh, segments, grid)
@@ -86,4 +93,25 @@ def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings) 
     texture = None
     if mesh.texture is not None and mesh.uvs is not None:
         texture = encode_texture(mesh.texture, settings.texture_size, settings.texture_quality)
+    if codec == "draco":
+        return encode_draco_glb(parts, grid, texture=texture, name=lod.name, uv_bits=settings.uv_bits)
     return encode_glb(parts, grid, texture=texture, name=lod.name, uv_bits=settings.uv_bits)
+
+
+def encode_levels(lods: list[Lod], segments: tuple[Segment, ...], settings: HtmlSettings,
+                  page_bytes: Callable[[bytes], int]) -> tuple[str, list[bytes]]:
+    """The codec of the page and the GLB of each level in it.
+
+    ``settings.codec`` "meshopt" or "draco" is taken as it is; "auto" encodes the levels both ways and
+    keeps the smaller page: ``page_bytes(data)`` is what ``data`` weighs in the page (its text
+    encoding, after gzip), and Draco's side also pays for the decoder the page must then carry.
+    """
+    if settings.codec != "auto":
+        return settings.codec, [encode_lod(lod, segments, settings, settings.codec) for lod in lods]
+    meshopt = [encode_lod(lod, segments, settings, "meshopt") for lod in lods]
+    draco = [encode_lod(lod, segments, settings, "draco") for lod in lods]
+    decoder = decoder_files()
+    draco_page = sum(map(page_bytes, draco)) + page_bytes(decoder.wasm) + page_bytes(decoder.wrapper.encode())
+    if draco_page < sum(map(page_bytes, meshopt)):
+        return "draco", draco
+    return "meshopt", meshopt

@@ -16,6 +16,7 @@ from ...render import up_vector
 from ...resources import resource_dir
 from markupsafe import Markup
 
+from .draco import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
 from .rights import licence_url, rights_lines
 
@@ -105,14 +106,30 @@ def boot_script() -> str:
     return (resource_dir("templates") / "html" / "boot.js").read_text(encoding="utf-8")
 
 
+def _decoder_blocks(decoder: DracoDecoder, packed: bool) -> list[dict]:
+    """The Draco decoder as the single file's non-executed blocks: the wasm, and (when ``packed``) the
+    wrapper's code, which the viewer runs as a blob: script; unpacked pages run it inline instead."""
+    files = [("hp-draco-wasm", decoder.wasm)] + ([("hp-draco-wrapper", decoder.wrapper.encode())] if packed else [])
+    blocks = []
+    for ident, data in files:
+        text, encoding = payload_text(data, packed, "base128" if packed else "base64")
+        blocks.append({"id": ident, "encoding": encoding, "text": Markup(text)})
+    return blocks
+
+
 def render_page(publication: Publication, lods: list[Lod], payloads: list[Payload], viewer: str, *,
-                single: bool) -> str:
+                single: bool, decoder: DracoDecoder | None = None) -> str:
     """The HTML text: ``single`` inlines the payloads and the viewer (gzip + base-128 run by the boot
     script when ``html.compress_payload``, else as plain inline code); otherwise the page loads
-    ``model.js`` and ``viewer.js`` from beside itself (classic scripts work from file://)."""
+    ``model.js`` and ``viewer.js`` from beside itself (classic scripts work from file://). ``decoder``:
+    the Draco decoder, when some level is Draco-compressed (inline, or ``draco_decoder.js`` beside the
+    folder's page)."""
     project = publication.project
     packed = single and project.html.compress_payload
     inline = ([str(script_text(boot_script()))] if packed else [str(script_text(viewer))]) if single else []
+    if single and decoder is not None and not packed:
+        inline.insert(0, str(script_text(decoder.wrapper)))
+    scripts = ["model.js"] + (["draco_decoder.js"] if decoder is not None else []) + ["viewer.js"]
     context = {
         "lang": "en", "csp": csp(inline, external=not single, blob_scripts=packed),
         "generator": f"heritage-publisher {__version__}",
@@ -124,7 +141,8 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
                  for lod in lods],
         "config_json": script_json(page_config(publication, lods, payloads)),
         "payloads": [{"name": p.name, "text": Markup(p.text)} for p in payloads] if single else [],
-        "script_files": [] if single else ["model.js", "viewer.js"],
+        "script_files": [] if single else scripts,
+        "decoder_blocks": _decoder_blocks(decoder, packed) if single and decoder is not None else [],
         "inline_scripts": [Markup(code) for code in inline],
         "viewer_block": Markup(payload_text(viewer.encode("utf-8"), True)[0]) if packed else "",
     }

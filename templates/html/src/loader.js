@@ -3,6 +3,9 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { MeshoptDecoder } from 'three/examples/jsm/libs/meshopt_decoder.module.js';
+import { dracoLoader, dracoReady } from './draco.js';
+
+const DRACO = 'KHR_draco_mesh_compression';
 
 let loader = null;
 
@@ -10,17 +13,32 @@ function gltfLoader() {
   if (!loader) {
     loader = new GLTFLoader();
     loader.setMeshoptDecoder(MeshoptDecoder);
+    loader.setDRACOLoader(dracoLoader); // asked for only by GLBs that use Draco
   }
   return loader;
 }
 
+/** The extensions a GLB (ArrayBuffer) declares, read from its JSON chunk (glTF 2.0 section 4.4). */
+export function glbExtensions(buffer) {
+  const view = new DataView(buffer);
+  if (view.byteLength < 20 || view.getUint32(0, true) !== 0x46546c67) throw new Error('not a GLB file');
+  const length = view.getUint32(12, true);
+  const json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 20, length)));
+  return json.extensionsUsed || [];
+}
+
 /**
- * Parse a GLB (ArrayBuffer). Resolves to {root, meshes: Map(segment id -> THREE.Mesh), faces, ms}
- * where ms is the time spent decoding and building the geometry (performance.now()).
+ * Parse a GLB (ArrayBuffer). Resolves to {root, meshes: Map(segment id -> THREE.Mesh), faces, ms,
+ * readyMs, codec}: ms is the time spent decoding and building the geometry (performance.now()),
+ * readyMs the wait for the decoder before (Draco's module is unpacked and instantiated on the first
+ * Draco level only), codec "meshopt" or "draco" (from the GLB's extensionsUsed).
  */
 export async function parseLevel(buffer) {
-  await MeshoptDecoder.ready;
+  const codec = glbExtensions(buffer).includes(DRACO) ? 'draco' : 'meshopt';
+  const waited = performance.now();
+  await (codec === 'draco' ? dracoReady() : MeshoptDecoder.ready);
   const start = performance.now();
+  const readyMs = start - waited;
   const gltf = await new Promise((resolve, reject) => gltfLoader().parse(buffer, '', resolve, reject));
   const ms = performance.now() - start;
   const root = gltf.scene;
@@ -41,5 +59,5 @@ export async function parseLevel(buffer) {
     faces += object.geometry.index ? object.geometry.index.count / 3 : 0;
   });
   root.updateMatrixWorld(true);
-  return { root, meshes, faces, ms };
+  return { root, meshes, faces, ms, readyMs, codec };
 }

@@ -52,7 +52,9 @@ class Viewer {
         this.stage.scene.add(level.root);
         this.segments.attach(level);
         this.levels[index] = level;
-        this.timings.levels[info.name] = { unpackMs: unpacked, decodeMs: level.ms, faces: level.faces };
+        this.timings.levels[info.name] = {
+          unpackMs: unpacked, readyMs: level.readyMs, decodeMs: level.ms, faces: level.faces, codec: level.codec,
+        };
         return level;
       })();
       this.loading.set(index, promise);

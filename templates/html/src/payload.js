@@ -38,9 +38,14 @@ function textBytes(text, encoding) {
   return window.heritageBase128(text);
 }
 
+/** The bytes (Uint8Array) of `text` in `encoding` ("[gzip+]base128" or "[gzip+]base64"). */
+export async function unpackText(text, encoding) {
+  const bytes = textBytes(text, encoding);
+  return encoding.startsWith('gzip+') ? gunzip(bytes) : bytes;
+}
+
 /** The GLB bytes (ArrayBuffer) of a level, described by config.lods[i] ({name, encoding}). */
 export async function loadPayload(level) {
-  const bytes = textBytes(payloadText(level.name), level.encoding);
-  const glb = level.encoding.startsWith('gzip+') ? await gunzip(bytes) : bytes;
+  const glb = await unpackText(payloadText(level.name), level.encoding);
   return glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength);
 }
