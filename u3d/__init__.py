@@ -1,19 +1,23 @@
 """ECMA-363 (U3D) writer and reader for segmented, coloured and textured meshes.
 
-Base mesh profile only: each model's whole mesh in one CLOD base mesh continuation block, the
-faces through the standard's arithmetic coder (a numba kernel). Depends on numpy and numba.
+By default each model's whole mesh is one CLOD base mesh continuation block, the faces through
+the standard's arithmetic coder (a numba kernel); ``encode(scene, progressive=u3d.Progressive(
+position_step=...))`` writes colourless meshes without normals as a base mesh plus vertex splits
+(CLOD progressive mesh continuation), far smaller. Depends on numpy and numba.
 
     >>> data = u3d.encode(scene)            # bytes of a .u3d file
+    >>> data = u3d.encode(scene, progressive=u3d.Progressive(position_step=1e-4))
     >>> f = u3d.decode(data)                # blocks, nodes, meshes, shaders, materials, textures
 """
 
 from .errors import DecodeError, SceneError, U3DError
+from .progressive import Progressive
 from .reader import DecodedFile, DecodedMesh, DecodedNode, DecodedTexture, decode
 from .scene import IDENTITY, Group, Material, Mesh, Model, Scene, Shader, Texture
 from .writer import encode
 
 __all__ = [
-    "encode", "decode", "Scene", "Group", "Model", "Mesh", "Shader", "Material", "Texture",
+    "encode", "decode", "Progressive", "Scene", "Group", "Model", "Mesh", "Shader", "Material", "Texture",
     "IDENTITY", "DecodedFile", "DecodedNode", "DecodedMesh", "DecodedTexture", "U3DError",
     "SceneError", "DecodeError",
 ]

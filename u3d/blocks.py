@@ -14,7 +14,7 @@ from .plain import PlainReader, PlainWriter, pad4
 from .records import (
     BaseMesh, BlockType, FileHeader, GroupNode, ImageFormat, LitTextureShader, MaterialBlock,
     MeshDeclaration, MetaEntry, ModelNode, ModifierChain, Parent, Profile, Record, ShadingModifier,
-    TextureContinuation, TextureDeclaration, TextureLayer, UnknownBlock,
+    TextureContinuation, TextureDeclaration, TextureLayer, UnknownBlock, ProgressiveMesh,
 )
 
 __all__ = ["frame", "write_block", "read_blocks", "BLOCK_HEADER", "META_BINARY"]
@@ -126,6 +126,22 @@ def _r_model(r: PlainReader, meta, ctx) -> ModelNode:
     name = r.string("node name")
     parents = _r_parents(r)
     return ModelNode(name, parents, r.string("model resource name"), r.u32("model visibility"), meta)
+
+
+def _w_progressive(rec: ProgressiveMesh, w: PlainWriter) -> None:
+    # 9.6.1.3: String name, U32 chain index, U32 start and end resolution (plain: the coder is
+    # still in its initial state), then the resolution updates (coded, byte-aligned here).
+    w.string(rec.name)
+    w.u32(rec.chain_index)
+    w.u32(rec.start_resolution)
+    w.u32(rec.end_resolution)
+    w.raw(rec.updates)
+
+
+def _r_progressive(r: PlainReader, meta, ctx) -> ProgressiveMesh:
+    name, index = r.string("mesh name"), r.u32("chain index")
+    start, end = r.u32("start resolution"), r.u32("end resolution")
+    return ProgressiveMesh(name, index, start, end, r.rest(), meta)
 
 
 def _w_shading_modifier(rec: ShadingModifier, w: PlainWriter) -> None:
@@ -283,6 +299,7 @@ _WRITERS = {
     ShadingModifier: (BlockType.SHADING_MODIFIER, _w_shading_modifier),
     ModifierChain: (BlockType.MODIFIER_CHAIN, _w_chain),
     MeshDeclaration: (BlockType.CLOD_MESH_DECLARATION, meshblocks.write_declaration),
+    ProgressiveMesh: (BlockType.CLOD_PROGRESSIVE_MESH, _w_progressive),
     LitTextureShader: (BlockType.LIT_TEXTURE_SHADER, _w_shader),
     MaterialBlock: (BlockType.MATERIAL, _w_material),
     TextureDeclaration: (BlockType.TEXTURE_DECLARATION, _w_texture_declaration),
@@ -297,6 +314,7 @@ _READERS = {
     BlockType.MODIFIER_CHAIN: _r_chain,
     BlockType.CLOD_MESH_DECLARATION: meshblocks.read_declaration,
     BlockType.CLOD_BASE_MESH: meshblocks.read_base_mesh,
+    BlockType.CLOD_PROGRESSIVE_MESH: _r_progressive,
     BlockType.LIT_TEXTURE_SHADER: _r_shader,
     BlockType.MATERIAL: _r_material,
     BlockType.TEXTURE_DECLARATION: _r_texture_declaration,

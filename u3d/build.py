@@ -4,23 +4,29 @@ Layout choices made here, all within the standard:
 - a node, its modifier chain, its shading modifier and its model resource share one name;
 - per-vertex normals index like positions; per-vertex colours are de-duplicated and sorted (a
   scan with few distinct colours then codes each colour index in a small static context);
-- per-corner UVs are de-duplicated (and sorted) into the texture coordinate array.
+- per-corner UVs are de-duplicated (and sorted) into the texture coordinate array;
+- with a :class:`u3d.progressive.Progressive` option, a mesh without normals, colours and UVs is
+  written as a small base mesh plus one progressive continuation (clause 9.6.1.3); any other
+  mesh as a base mesh.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import progressive as prog
+from .errors import SceneError
 from .image import sniff
 from .records import (
     BaseMesh, ChainType, GroupNode, ImageFormat, LitTextureShader, MaterialBlock, MeshAttr,
-    MeshDeclaration, MetaEntry, ModelNode, ModifierChain, Parent, Record, ShaderAttr, ShadingAttr,
+    MeshDeclaration, MetaEntry, ModelNode, ModifierChain, Parent, ProgressiveMesh, Record, ShaderAttr,
+    ShadingAttr,
     ShadingDescription, ShadingModifier, TextureContinuation, TextureDeclaration, TextureLayer,
 )
 from .scene import Model, Scene, Shader
 from .validate import node_order
 
-__all__ = ["declarations_and_continuations", "mesh_records"]
+__all__ = ["declarations_and_continuations", "mesh_records", "progressive_mesh_records", "writes_progressively"]
 
 SHADING_ALL = 0xF  # shading modifier attributes: meshes, lines, points, glyphs
 ALPHA_TEST_ALWAYS = 0x617
@@ -86,6 +92,42 @@ def mesh_records(model: Model) -> tuple[MeshDeclaration, BaseMesh]:
     return declaration, base
 
 
+def writes_progressively(model: Model) -> bool:
+    """Whether a model's mesh has only the content the progressive writer codes: positions and
+    faces (no normals, colours or texture coordinates)."""
+    m = model.mesh
+    return m.normals is None and m.colors is None and m.uvs is None and m.n_positions > 0
+
+
+def progressive_mesh_records(model: Model, step: float) -> tuple[MeshDeclaration, BaseMesh, ProgressiveMesh | None]:
+    """The declaration, base mesh and progressive continuation (None when the base mesh holds
+    every position) of a model that :func:`writes_progressively`; positions quantised to step."""
+    mesh = model.mesh
+    positions = np.ascontiguousarray(mesh.positions, dtype=np.float32)
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    n, m = len(positions), len(faces)
+    try:
+        enc = prog.encode_updates(positions, faces, step)
+    except prog.PositionStepError as e:
+        raise SceneError(model.name, "mesh.positions", f"cannot be coded at position_step {step:g}: {e}") from None
+    nb, nbf = len(enc.base_positions), len(enc.base_faces)
+    declaration = MeshDeclaration(
+        name=model.name, chain_index=0, attributes=MeshAttr.EXCLUDE_NORMALS, face_count=m, position_count=n,
+        normal_count=0, diffuse_count=0, specular_count=0, texcoord_count=0,
+        shadings=(ShadingDescription(0, (), 0),), min_resolution=nb, max_resolution=n, position_iq=float(step),
+    )
+    absent = np.full((nbf, 3), -1, dtype=np.int64)
+    base = BaseMesh(
+        name=model.name, chain_index=0, positions=enc.base_positions, normals=np.zeros((0, 3), np.float32),
+        diffuse=np.zeros((0, 4), np.float32), specular=np.zeros((0, 4), np.float32),
+        texcoords=np.zeros((0, 4), np.float32), shading=np.zeros(nbf, np.int64), corner_positions=enc.base_faces,
+        corner_normals=np.zeros((nbf, 0), np.int64), corner_diffuse=absent, corner_specular=absent,
+        corner_texcoords=np.zeros((nbf, 0, 3), np.int64),
+    )
+    updates = ProgressiveMesh(model.name, 0, nb, n, enc.updates) if n > nb else None
+    return declaration, base, updates
+
+
 def _shader_record(shader: Shader) -> LitTextureShader:
     attributes = (ShaderAttr.LIGHTING if shader.lighting else 0) | (ShaderAttr.VERTEX_COLOR if shader.vertex_colors else 0)
     layers = (TextureLayer(shader.texture),) if shader.texture is not None else ()
@@ -96,8 +138,12 @@ def _shader_record(shader: Shader) -> LitTextureShader:
     )
 
 
-def declarations_and_continuations(scene: Scene) -> tuple[list[Record], list[Record]]:
-    """The declaration blocks (without the file header) and the continuation blocks, in order."""
+def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive | None" = None
+                                   ) -> tuple[list[Record], list[Record]]:
+    """The declaration blocks (without the file header) and the continuation blocks, in order.
+
+    progressive : write the models that :func:`writes_progressively` as base mesh + updates
+    """
     node_chains: list[Record] = []
     resources: list[Record] = []
     continuations: list[Record] = []
@@ -109,9 +155,13 @@ def declarations_and_continuations(scene: Scene) -> tuple[list[Record], list[Rec
                 ModelNode(node.name, parents, node.name, node.visibility, meta),
                 ShadingModifier(node.name, 1, SHADING_ALL, ((node.shader,),)),
             )
-            declaration, base = mesh_records(node)
+            if progressive is not None and writes_progressively(node):
+                declaration, base, updates = progressive_mesh_records(node, progressive.position_step)
+                continuations.extend([base] if updates is None else [base, updates])
+            else:
+                declaration, base = mesh_records(node)
+                continuations.append(base)
             resources.append(ModifierChain(node.name, ChainType.MODEL_RESOURCE, 0, (declaration,)))
-            continuations.append(base)
         else:
             blocks = (GroupNode(node.name, parents, meta),)
         node_chains.append(ModifierChain(node.name, ChainType.NODE, 0, blocks))

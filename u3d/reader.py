@@ -14,9 +14,11 @@ import numpy as np
 from .blocks import read_blocks
 from .errors import DecodeError
 from .image import sniff
+from . import progressive as prog
 from .records import (
-    BaseMesh, FileHeader, GroupNode, LitTextureShader, MaterialBlock, MeshDeclaration, ModelNode,
-    ModifierChain, Record, ShadingModifier, TextureContinuation, TextureDeclaration,
+    BaseMesh, FileHeader, GroupNode, LitTextureShader, MaterialBlock, MeshAttr, MeshDeclaration, ModelNode,
+    ModifierChain, ProgressiveMesh, Record, ShadingAttr, ShadingModifier, TextureContinuation,
+    TextureDeclaration,
 )
 
 __all__ = ["decode", "DecodedFile", "DecodedNode", "DecodedMesh", "DecodedTexture"]
@@ -36,11 +38,16 @@ class DecodedMesh:
     """A model resource: its declaration and base mesh, with per-vertex views where they exist.
 
     positions (n, 3) float32; faces (m, 3) int64 position indices; the ``base`` record holds
-    every array of the file as stored (see :class:`u3d.records.BaseMesh`).
+    every array of the mesh (see :class:`u3d.records.BaseMesh`): as stored for a base mesh, or
+    rebuilt from the base mesh and the progressive continuations (``progressive``, in file order;
+    ``stored_base`` is then the base mesh block itself). Vertices and faces of a progressive mesh
+    come in decoder order (base, then one vertex and its new faces per update).
     """
 
     declaration: MeshDeclaration
     base: BaseMesh
+    progressive: tuple = ()
+    stored_base: BaseMesh | None = None
 
     @property
     def name(self) -> str:
@@ -160,6 +167,25 @@ def _walk(records):
             yield from _walk(rec.blocks)
 
 
+def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -> BaseMesh:
+    """The mesh at the resolution its progressive blocks reach, as one BaseMesh record."""
+    if not (decl.attributes & MeshAttr.EXCLUDE_NORMALS) or any(
+            s.attributes & (ShadingAttr.DIFFUSE | ShadingAttr.SPECULAR) or s.texcoord_dims for s in decl.shadings):
+        raise DecodeError(offset, f"progressive mesh {base.name!r}",
+                          "normals, colours or texture coordinates in progressive updates are not read here")
+    try:
+        positions, faces, _ = prog.decode_updates(
+            decl.position_count, decl.face_count, decl.position_iq, base.positions, base.corner_positions,
+            [(b.start_resolution, b.end_resolution, b.updates) for b in blocks])
+    except ValueError as e:
+        raise DecodeError(offset, f"progressive mesh {base.name!r}", str(e)) from None
+    m = len(faces)
+    absent = np.full((m, 3), -1, np.int64)
+    return BaseMesh(base.name, base.chain_index, positions, base.normals, base.diffuse, base.specular,
+                    base.texcoords, np.zeros(m, np.int64), faces, np.zeros((m, 0), np.int64), absent, absent,
+                    np.zeros((m, 0, 3), np.int64), base.metadata)
+
+
 def decode(data: bytes) -> DecodedFile:
     """Read a U3D file; :class:`u3d.DecodeError` gives the byte offset of what is wrong."""
     data = bytes(data)
@@ -170,6 +196,8 @@ def decode(data: bytes) -> DecodedFile:
     if header.file_size != len(data):
         raise DecodeError(0, "file header", f"file size field says {header.file_size}, the file has {len(data)} bytes")
     records = [r for r, _ in blocks]
+    offsets = {id(r): o for r, o in blocks}
+    updates: dict[str, list] = {}
     nodes, declarations, bases, shaders, materials, tex_decl = {}, {}, {}, {}, {}, {}
     images: dict[str, dict[int, bytes]] = {}
     shading: dict[str, tuple[str, ...]] = {}
@@ -187,6 +215,8 @@ def decode(data: bytes) -> DecodedFile:
             declarations[rec.name] = rec
         elif isinstance(rec, BaseMesh):
             bases[rec.name] = rec
+        elif isinstance(rec, ProgressiveMesh):
+            updates.setdefault(rec.name, []).append(rec)
         elif isinstance(rec, LitTextureShader):
             shaders[rec.name] = rec
         elif isinstance(rec, MaterialBlock):
@@ -199,7 +229,16 @@ def decode(data: bytes) -> DecodedFile:
         if name in nodes:
             n = nodes[name]
             nodes[name] = DecodedNode(n.kind, n.name, n.parents, n.resource, n.visibility, sh, n.metadata)
-    meshes = {name: DecodedMesh(declarations[name], base) for name, base in bases.items() if name in declarations}
+    meshes = {}
+    for name, base in bases.items():
+        if name not in declarations:
+            continue
+        if name in updates:
+            ups = updates[name]
+            full = _rebuild(declarations[name], base, ups, offsets.get(id(ups[0]), 0))
+            meshes[name] = DecodedMesh(declarations[name], full, tuple(ups), base)
+        else:
+            meshes[name] = DecodedMesh(declarations[name], base)
     textures = {
         name: DecodedTexture(d, tuple(images.get(name, {}).get(i, b"") for i in range(len(d.images))))
         for name, d in tex_decl.items()

@@ -16,7 +16,7 @@ __all__ = [
     "BlockType", "MetaEntry", "FileHeader", "Parent", "GroupNode", "ModelNode", "ShadingModifier",
     "ModifierChain", "ShadingDescription", "MeshDeclaration", "BaseMesh", "LitTextureShader",
     "TextureLayer", "MaterialBlock", "ImageFormat", "TextureDeclaration", "TextureContinuation",
-    "UnknownBlock", "Record", "Profile", "ChainType", "MeshAttr", "ShaderAttr", "ShadingAttr",
+    "UnknownBlock", "ProgressiveMesh", "Record", "Profile", "ChainType", "MeshAttr", "ShaderAttr", "ShadingAttr",
 ]
 
 
@@ -29,7 +29,7 @@ class BlockType:
     MODEL_NODE = 0xFFFFFF22  # 9.5.2
     CLOD_MESH_DECLARATION = 0xFFFFFF31  # 9.6.1.1
     CLOD_BASE_MESH = 0xFFFFFF3B  # 9.6.1.2
-    CLOD_PROGRESSIVE_MESH = 0xFFFFFF3C  # 9.6.1.3 (never written; read as unknown)
+    CLOD_PROGRESSIVE_MESH = 0xFFFFFF3C  # 9.6.1.3 (written by ``encode(progressive=...)``)
     SHADING_MODIFIER = 0xFFFFFF45  # 9.7 (shading modifier)
     LIT_TEXTURE_SHADER = 0xFFFFFF53  # 9.8.3
     MATERIAL = 0xFFFFFF54  # 9.8.4
@@ -221,6 +221,23 @@ class BaseMesh:
 
 
 @dataclass(frozen=True)
+class ProgressiveMesh:
+    """9.6.1.3: resolution updates start .. end - 1 of a CLOD mesh.
+
+    updates : the block's bit stream after the four plain header fields (name, chain index,
+        start and end resolution), as coded; :mod:`u3d.progressive` writes and reads it, which
+        needs the mesh's declaration and base mesh (see :func:`u3d.decode`).
+    """
+
+    name: str
+    chain_index: int
+    start_resolution: int
+    end_resolution: int
+    updates: bytes
+    metadata: tuple[MetaEntry, ...] = ()
+
+
+@dataclass(frozen=True)
 class TextureLayer:
     """One used texture layer of a lit texture shader (9.8.3.10)."""
 
@@ -312,4 +329,5 @@ class UnknownBlock:
 Record = Union[
     FileHeader, GroupNode, ModelNode, ShadingModifier, ModifierChain, MeshDeclaration, BaseMesh,
     LitTextureShader, MaterialBlock, TextureDeclaration, TextureContinuation, UnknownBlock,
+    ProgressiveMesh,
 ]

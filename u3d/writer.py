@@ -11,6 +11,7 @@ import math
 from .blocks import write_block
 from .build import declarations_and_continuations
 from .errors import SceneError
+from .progressive import Progressive
 from .records import FileHeader, Profile
 from .scene import Scene
 from .validate import U32_MAX, validate_scene
@@ -20,12 +21,18 @@ __all__ = ["encode"]
 UTF8 = 106  # IANA MIBenum of UTF-8, the header's character encoding
 
 
-def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | None = None) -> bytes:
+def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | None = None,
+           progressive: Progressive | None = None) -> bytes:
     """The U3D file of scene.
 
     no_compression : set profile bit 0x4: every value plain, no arithmetic coding (the reference
         decoder reads it; Acrobat's support is unknown, so not the default)
     units_scale    : metres per scene unit (profile bit 0x8), e.g. 0.001 for millimetres
+    progressive    : ``u3d.Progressive(position_step=...)``: write each mesh without normals,
+        colours and UVs as a small base mesh plus vertex splits (clause 9.6.1.3), positions
+        quantised to position_step scene units (decoded within half a step); other meshes,
+        and every mesh when no_compression is set, are written as base meshes. None (the
+        default) writes base meshes only.
     Raises :class:`u3d.SceneError` naming the node and field of the first problem.
     """
     validate_scene(scene)
@@ -34,7 +41,15 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
         if not (isinstance(units_scale, (int, float)) and math.isfinite(units_scale) and units_scale > 0):
             raise SceneError("<file>", "units_scale", f"must be a positive finite number, not {units_scale!r}")
         profile |= Profile.DEFINED_UNITS
-    declarations, continuations = declarations_and_continuations(scene)
+    if progressive is not None:
+        if not isinstance(progressive, Progressive):
+            raise SceneError("<file>", "progressive", f"must be a u3d.Progressive or None, not {type(progressive).__name__}")
+        step = progressive.position_step
+        if not (isinstance(step, (int, float)) and not isinstance(step, bool) and math.isfinite(step) and step > 0):
+            raise SceneError("<file>", "progressive.position_step", f"must be a positive finite number, not {step!r}")
+        if no_compression:
+            progressive = None
+    declarations, continuations = declarations_and_continuations(scene, progressive)
     decl_bytes = [write_block(r) for r in declarations]
     cont_bytes = []
     for rec in continuations:

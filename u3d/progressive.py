@@ -1,0 +1,724 @@
+"""The CLOD progressive mesh continuation (ECMA-363 clause 9.6.1.3): a small base mesh, then one
+resolution update (vertex split) per remaining position, as numba kernels.
+
+Collapse sequence. Vertices are renumbered: the base vertices first (one root per connected
+component, every unused vertex, and every vertex of a degenerate face), then the others in
+breadth-first order from the roots, so that each vertex's spanning-tree parent (a neighbour on the
+surface) has a smaller index. Update k splits vertex k off its parent: read backwards, vertex k is
+collapsed into its parent; the faces that then hold the parent twice disappear (they are the
+split's new faces) and the other faces holding k get the parent instead (the split's moved
+faces). No link condition is needed for that to be a valid stream, and the position difference of
+every update is one edge of the surface.
+
+What the stream codes depends on the decoder's own state: the set of faces at the split position,
+in decreasing face index order, the set of positions they use (local third-position indices
+count in it, decreasing), and the stay/move predictions made from the faces already seen. One
+kernel (:func:`_updates`) therefore runs both ways: encoding, it keeps the same state a decoder
+keeps and writes what the original mesh asks for; decoding, it reads those values instead.
+
+Content: positions and faces, normals excluded (mesh attribute bit 0), one shading without
+colours or texture layers. Models with other content are written as a base mesh
+(:mod:`u3d.build` falls back).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from . import coder
+from .coder import STATIC_FULL, get_compressed, put_compressed
+
+__all__ = ["Progressive", "CollapseOrder", "collapse_order", "encode_updates", "decode_updates",
+           "PositionStepError"]
+
+# Contexts of the resolution update (the reference implementation's numbering, clause 9.6.1.3).
+CTX_NEW_FACES = 1
+CTX_ORIENTATION = 2
+CTX_THIRD_TYPE = 3
+CTX_LOCAL_THIRD = 4
+CTX_STAY_MOVE = 15  # + prediction 0..4
+CTX_POS_SIGNS = 20
+CTX_POS_X = 21
+CTX_SHADING = 65
+CTX_NEW_DIFFUSE = 99
+CTX_NEW_SPECULAR = 101
+CTX_NEW_TEXCOORDS = 123
+
+LEFT, RIGHT = 1, 2  # orientation: (split, new, third) or (new, split, third)
+LOCAL, GLOBAL = 1, 2  # third position index: in the local position set, or any position
+STAY, MOVE = 0, 1
+PREDICT_NONE, PREDICT_MOVE, PREDICT_STAY, PREDICT_MOVE2, PREDICT_STAY2 = 0, 1, 2, 3, 4
+
+_ADAPTIVE = (CTX_NEW_FACES, CTX_ORIENTATION, CTX_THIRD_TYPE, CTX_LOCAL_THIRD, 15, 16, 17, 18, 19,
+             CTX_POS_SIGNS, 21, 22, 23, CTX_SHADING, CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS)
+SLOT = np.zeros(128, dtype=np.int64)  # context -> row of the histogram array (0: static/plain)
+for _i, _c in enumerate(_ADAPTIVE):
+    SLOT[_c] = _i + 1
+N_SLOTS = len(_ADAPTIVE) + 1
+
+# Error codes the kernels return (decoding: what is wrong in the stream).
+OK, NO_ROOM, BAD_SPLIT, BAD_VALUE, TOO_MANY_FACES, UNSUPPORTED, PAST_END = 0, -1, -2, -3, -4, -5, -6
+_MESSAGES = {
+    BAD_SPLIT: "a split position index is not below the resolution",
+    BAD_VALUE: "a value is out of its range (orientation, index type, local index, stay/move flag, shading id)",
+    TOO_MANY_FACES: "the updates make more faces than the declaration's face count",
+    UNSUPPORTED: "an update adds colours, texture coordinates or normals (not read progressively here)",
+    PAST_END: "the updates run past the end of the block",
+}
+
+
+@dataclass(frozen=True)
+class Progressive:
+    """The encoder option of :func:`u3d.encode` that writes meshes progressively.
+
+    position_step : the position quantisation step (the declaration's inverse quantisation), in
+        scene units: every decoded position is within half a step (plus float32 rounding) of the
+        given one. Use the scan's real precision, e.g. 0.0001 for 0.1 mm in metres.
+    Meshes with normals, colours or texture coordinates are written as base meshes.
+    """
+
+    position_step: float
+
+
+class PositionStepError(ValueError):
+    """A position difference does not fit a U32 magnitude at the given step."""
+
+
+@dataclass(frozen=True, eq=False)
+class CollapseOrder:
+    """The collapse sequence of one mesh.
+
+    order      : (n,) int64 new -> old vertex index
+    parent     : (n,) int64 split position of each new vertex, -1 for the base vertices
+    n_base     : the number of base vertices (new indices 0 .. n_base - 1)
+    faces      : (m, 3) int64 the faces in new vertex indices, in their original corner order
+    tin, tout  : (n,) int64 preorder interval of each vertex's subtree (ancestor test)
+    """
+
+    order: np.ndarray
+    parent: np.ndarray
+    n_base: int
+    faces: np.ndarray
+    tin: np.ndarray
+    tout: np.ndarray
+
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def _bfs(n, indptr, indices, forced):  # pragma: no cover - compiled
+    """(order new -> old, parent in old indices, base count) of the breadth-first forest whose roots
+    are the forced vertices, then the first vertex of every component without one."""
+    visited = np.zeros(n, np.bool_)
+    parent = np.full(n, -1, np.int64)
+    base = np.empty(n, np.int64)
+    nb = 0
+    for v in range(n):
+        if forced[v]:
+            visited[v] = True
+            base[nb] = v
+            nb += 1
+    rest = np.empty(n, np.int64)
+    nr = 0
+    head = 0
+    # sources: the forced vertices first (all of them, one wave), then every component's first vertex
+    queue = np.empty(n, np.int64)
+    q_end = 0
+    for i in range(nb):
+        queue[q_end] = base[i]
+        q_end += 1
+    v0 = 0
+    while True:
+        while head < q_end:
+            u = queue[head]
+            head += 1
+            for e in range(indptr[u], indptr[u + 1]):
+                w = indices[e]
+                if not visited[w]:
+                    visited[w] = True
+                    parent[w] = u
+                    rest[nr] = w
+                    nr += 1
+                    queue[q_end] = w
+                    q_end += 1
+        while v0 < n and visited[v0]:
+            v0 += 1
+        if v0 == n:
+            break
+        visited[v0] = True
+        base[nb] = v0
+        nb += 1
+        queue[q_end] = v0
+        q_end += 1
+    order = np.empty(n, np.int64)
+    order[:nb] = base[:nb]
+    order[nb:] = rest[:nr]
+    return order, parent, nb
+
+
+@_jit
+def _preorder(parent):  # pragma: no cover - compiled
+    """(tin, tout): u is an ancestor-or-self of v iff tin[u] <= tin[v] < tout[u]."""
+    n = parent.shape[0]
+    count = np.zeros(n + 1, np.int64)
+    for v in range(n):
+        if parent[v] >= 0:
+            count[parent[v] + 1] += 1
+    for v in range(n):
+        count[v + 1] += count[v]
+    child = np.empty(max(n, 1), np.int64)
+    fill = count[:n].copy()
+    for v in range(n):
+        p = parent[v]
+        if p >= 0:
+            child[fill[p]] = v
+            fill[p] += 1
+    tin = np.empty(n, np.int64)
+    tout = np.empty(n, np.int64)
+    stack = np.empty(n, np.int64)
+    it = np.empty(n, np.int64)
+    clock = 0
+    for r in range(n):
+        if parent[r] >= 0:
+            continue
+        top = 0
+        stack[0] = r
+        it[0] = count[r]
+        tin[r] = clock
+        clock += 1
+        while top >= 0:
+            u = stack[top]
+            if it[top] < count[u + 1]:
+                w = child[it[top]]
+                it[top] += 1
+                top += 1
+                stack[top] = w
+                it[top] = count[w]
+                tin[w] = clock
+                clock += 1
+            else:
+                tout[u] = clock
+                top -= 1
+    return tin, tout
+
+
+def collapse_order(n: int, faces: np.ndarray) -> CollapseOrder:
+    """The collapse sequence of a mesh of n positions and faces (m, 3) int64."""
+    faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
+    forced = np.zeros(n, np.bool_)
+    forced[faces[degenerate].ravel()] = True
+    a = faces[:, [0, 1, 2, 1, 2, 0]].reshape(-1, 2)
+    a = a[a[:, 0] != a[:, 1]]
+    a = np.r_[a, a[:, ::-1]]
+    a = a[np.lexsort((a[:, 1], a[:, 0]))]
+    indptr = np.zeros(n + 1, np.int64)
+    np.add.at(indptr, a[:, 0] + 1, 1)
+    indptr = np.cumsum(indptr)
+    order, parent_old, nb = _bfs(n, indptr, np.ascontiguousarray(a[:, 1]), forced)
+    rank = np.empty(n, np.int64)
+    rank[order] = np.arange(n)
+    po = parent_old[order]
+    parent = np.where(po >= 0, rank[np.maximum(po, 0)], -1)
+    tin, tout = _preorder(parent)
+    return CollapseOrder(order, parent, int(nb), rank[faces] if len(faces) else faces, tin, tout)
+
+
+@_jit
+def _collapse(nb, parent, fo, degenerate):  # pragma: no cover - compiled
+    """Collapse vertices n-1 .. nb into their parents, in that order.
+
+    Returns (death, third, left, cur): death[f] is the update that creates face f (-1: a base
+    face); third[f] its third position then; left[f] its orientation; cur (m, 3) the base faces'
+    corners at the base resolution (the other rows are scratch).
+    """
+    n = parent.shape[0]
+    m = fo.shape[0]
+    cur = fo.copy()
+    head = np.full(n, -1, np.int64)
+    nxt = np.full(3 * m, -1, np.int64)
+    dead = degenerate.copy()
+    for f in range(m):
+        if dead[f]:
+            continue
+        for c in range(3):
+            e = 3 * f + c
+            v = cur[f, c]
+            nxt[e] = head[v]
+            head[v] = e
+    death = np.full(m, -1, np.int64)
+    third = np.full(m, -1, np.int64)
+    left = np.zeros(m, np.bool_)
+    for k in range(n - 1, nb - 1, -1):
+        s = parent[k]
+        e = head[k]
+        keep_head = -1
+        keep_tail = -1
+        while e != -1:
+            ne = nxt[e]
+            f = e // 3
+            c = e - 3 * f
+            if not dead[f]:
+                c1 = c + 1 if c < 2 else 0
+                c2 = c1 + 1 if c1 < 2 else 0
+                if cur[f, c1] == s:  # (new, split, third): right
+                    dead[f] = True
+                    death[f] = k
+                    third[f] = cur[f, c2]
+                elif cur[f, c2] == s:  # (new, third, split) = (split, new, third): left
+                    dead[f] = True
+                    death[f] = k
+                    third[f] = cur[f, c1]
+                    left[f] = True
+                else:
+                    cur[f, c] = s
+                    if keep_head == -1:
+                        keep_head = e
+                    else:
+                        nxt[keep_tail] = e
+                    keep_tail = e
+            e = ne
+        head[k] = -1
+        if keep_head != -1:
+            nxt[keep_tail] = head[s]
+            head[s] = keep_head
+    return death, third, left, cur
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _code(enc, buf, s, hists, context, value, nbytes):  # pragma: no cover - compiled
+    """Write value (enc) or read one; returns (state, value), value -1 when corrupt."""
+    h = hists[SLOT[context]] if context < 128 else hists[0]
+    if enc:
+        s, ok = put_compressed(buf, s, h, context, value, nbytes)
+        return s, value if ok else -1
+    return get_compressed(buf, s, h, context, nbytes)
+
+
+@_jit
+def _set_insert_desc(arr, size, v):  # pragma: no cover - compiled
+    """Insert v into arr[:size] kept in decreasing order (no duplicates); returns the new size."""
+    i = 0
+    while i < size and arr[i] > v:
+        i += 1
+    if i < size and arr[i] == v:
+        return size
+    j = size
+    while j > i:
+        arr[j] = arr[j - 1]
+        j -= 1
+    arr[i] = v
+    return size + 1
+
+
+@_jit
+def _updates(enc, buf, s, hists, start, end, iq,
+             dpos, dface, dorig, nfaces, head, pool_val, pool_next, free,
+             # encoding only (empty arrays when decoding):
+             positions, parent, new_ptr, new_faces, fo, third_of, left_of, tin, tout):  # pragma: no cover
+    """Code the resolution updates start .. end - 1 (one block), both ways.
+
+    State, shared by consecutive blocks: dpos (n, 3) float32 decoded positions; dface (M, 3)
+    int64 decoded faces, nfaces[0] of them; dorig (M, 3) the original (renumbered) vertex at each
+    decoded corner (encoding only); head (n,) the first node of each position's face set, a
+    linked list of pool_val / pool_next in decreasing face order; free[0] the free-list head,
+    free[1] the next unused node.
+
+    Encoding: positions (n, 3) float32 renumbered; parent (n,); new faces of update k are
+    new_faces[new_ptr[k]:new_ptr[k + 1]] (original ids) with third_of / left_of; fo (m, 3) the
+    faces renumbered; tin / tout the ancestor test. Returns (state, code, k): code OK, or an
+    error code (NO_ROOM: grow buf and start again) at update k.
+    """
+    n = dpos.shape[0]
+    cap_faces = dface.shape[0]
+    fiq = np.float32(iq)
+    bset = np.empty(64, np.int64)
+    cset = np.empty(256, np.int64)
+    leftset = np.full(n, -1, np.int64)
+    rightset = np.full(n, -1, np.int64)
+    moveset = np.full(n, -1, np.int64)
+    stayset = np.full(n, -1, np.int64)
+    moved = np.zeros(0, np.int64)
+    mags = np.zeros(3, np.int64)
+    nbuf = buf.shape[0]
+    for k in range(start, end):
+        if (s[3] >> 3) + 64 > nbuf:
+            return s, (NO_ROOM if enc else PAST_END), k
+        # 1. split position, static context of the resolution
+        sp = parent[k] if enc else 0
+        s, sp = _code(enc, buf, s, hists, STATIC_FULL + k, sp, 4)
+        if sp < 0 or sp >= k:
+            return s, BAD_SPLIT, k
+        # B: faces at the split position (decreasing); C: their positions but the split
+        nb_ = 0
+        e = head[sp]
+        while e != -1:
+            if nb_ == bset.shape[0]:
+                grown = np.empty(2 * nb_, np.int64)
+                grown[:nb_] = bset
+                bset = grown
+            bset[nb_] = pool_val[e]
+            nb_ += 1
+            e = pool_next[e]
+        if enc and (s[3] >> 3) + 8 * (16 + nb_ + 4 * (new_ptr[k + 1] - new_ptr[k])) + 64 > nbuf:
+            return s, NO_ROOM, k
+        if cset.shape[0] < 3 * nb_ + 64:
+            cset = np.empty(6 * nb_ + 64, np.int64)
+        nc = 0
+        for i in range(nb_):
+            f = bset[i]
+            for c in range(3):
+                v = dface[f, c]
+                if v != sp:
+                    nc = _set_insert_desc(cset, nc, v)
+        # 2. new diffuse colour, specular colour and texture coordinate counts
+        for ctx in (CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS):
+            s, cnt = _code(enc, buf, s, hists, ctx, 0, 2)
+            if cnt != 0:
+                return s, UNSUPPORTED, k
+        # 3. new faces
+        n_new = new_ptr[k + 1] - new_ptr[k] if enc else 0
+        s, n_new = _code(enc, buf, s, hists, CTX_NEW_FACES, n_new, 4)
+        if n_new < 0:
+            return s, BAD_VALUE, k
+        f0 = nfaces[0]
+        if f0 + n_new > cap_faces:
+            return s, TOO_MANY_FACES, k
+        for j in range(n_new):
+            s, sh = _code(enc, buf, s, hists, CTX_SHADING, 0, 4)
+            if sh != 0:
+                return s, BAD_VALUE, k
+            if enc:
+                of = new_faces[new_ptr[k] + j]
+                t = third_of[of]
+                orient = LEFT if left_of[of] else RIGHT
+                kind = GLOBAL
+                local = 0
+                for i in range(nc):
+                    if cset[i] == t:
+                        kind = LOCAL
+                        local = i
+                        break
+            else:
+                orient = 0
+                kind = 0
+                local = 0
+                t = 0
+            s, orient = _code(enc, buf, s, hists, CTX_ORIENTATION, orient, 1)
+            s, kind = _code(enc, buf, s, hists, CTX_THIRD_TYPE, kind, 1)
+            if (orient != LEFT and orient != RIGHT) or (kind != LOCAL and kind != GLOBAL):
+                return s, BAD_VALUE, k
+            if kind == LOCAL:
+                s, local = _code(enc, buf, s, hists, CTX_LOCAL_THIRD, local, 4)
+                if local < 0 or local >= nc:
+                    return s, BAD_VALUE, k
+                t = cset[local]
+            else:
+                s, t = _code(enc, buf, s, hists, STATIC_FULL + k, t, 4)
+                if t < 0 or t >= k:
+                    return s, BAD_VALUE, k
+                if nc == cset.shape[0]:
+                    grown = np.empty(2 * nc, np.int64)
+                    grown[:nc] = cset
+                    cset = grown
+                nc = _set_insert_desc(cset, nc, t)
+            fi = f0 + j
+            if orient == LEFT:
+                leftset[t] = k
+                dface[fi, 0] = sp
+                dface[fi, 1] = k
+            else:
+                rightset[t] = k
+                dface[fi, 0] = k
+                dface[fi, 1] = sp
+            dface[fi, 2] = t
+            if enc:
+                # the original vertices at the decoded corners: the new vertex's corner is the
+                # one whose original vertex is in k's subtree; the others follow (see _collapse)
+                ck = 0
+                for c in range(3):
+                    x = fo[of, c]
+                    if tin[k] <= tin[x] and tin[x] < tout[k]:
+                        ck = c
+                c1 = ck + 1 if ck < 2 else 0
+                c2 = c1 + 1 if c1 < 2 else 0
+                if orient == LEFT:  # original cyclic order (new, third, split)
+                    dorig[fi, 0] = fo[of, c2]
+                    dorig[fi, 1] = fo[of, ck]
+                    dorig[fi, 2] = fo[of, c1]
+                else:  # (new, split, third)
+                    dorig[fi, 0] = fo[of, ck]
+                    dorig[fi, 1] = fo[of, c1]
+                    dorig[fi, 2] = fo[of, c2]
+        # 4. stay or move, for each face at the split position, in decreasing order
+        if moved.shape[0] < nb_:
+            moved = np.empty(2 * nb_, np.int64)
+        n_moved = 0
+        for i in range(nb_):
+            f = bset[i]
+            x0 = dface[f, 0]
+            x1 = dface[f, 1]
+            x2 = dface[f, 2]
+            pred = PREDICT_NONE
+            corner = -1
+            if sp == x0:
+                p1, p2, corner = x1, x2, 0
+            elif sp == x1:
+                p1, p2, corner = x2, x0, 1
+            elif sp == x2:
+                p1, p2, corner = x0, x1, 2
+            else:
+                p1, p2 = -1, -1
+            if corner >= 0:
+                if rightset[p1] == k:
+                    pred = PREDICT_MOVE
+                elif rightset[p2] == k:
+                    pred = PREDICT_STAY
+                elif leftset[p1] == k:
+                    pred = PREDICT_STAY
+                elif leftset[p2] == k:
+                    pred = PREDICT_MOVE
+            if pred == PREDICT_NONE and (moveset[x0] == k or moveset[x1] == k or moveset[x2] == k):
+                pred = PREDICT_MOVE2
+            if pred == PREDICT_NONE and (stayset[x0] == k or stayset[x1] == k or stayset[x2] == k):
+                pred = PREDICT_STAY2
+            flag = STAY
+            if enc and corner >= 0:
+                x = dorig[f, corner]
+                if tin[k] <= tin[x] and tin[x] < tout[k]:
+                    flag = MOVE
+            s, flag = _code(enc, buf, s, hists, CTX_STAY_MOVE + pred, flag, 1)
+            if flag != STAY and flag != MOVE:
+                return s, BAD_VALUE, k
+            if flag == MOVE:
+                if corner < 0:
+                    return s, BAD_VALUE, k
+                moved[n_moved] = f
+                n_moved += 1
+                moveset[x0] = k
+                moveset[x1] = k
+                moveset[x2] = k
+                moveset[sp] = -2
+            else:
+                stayset[x0] = k
+                stayset[x1] = k
+                stayset[x2] = k
+                stayset[sp] = -2
+        # moved faces: their split corner becomes the new position; they leave the split's set
+        # and form the new position's set (decreasing, as moved is)
+        if n_moved:
+            for i in range(n_moved):
+                f = moved[i]
+                if dface[f, 0] == sp:
+                    dface[f, 0] = k
+                elif dface[f, 1] == sp:
+                    dface[f, 1] = k
+                else:
+                    dface[f, 2] = k
+            prev = -1
+            e = head[sp]
+            i = 0
+            while e != -1:
+                ne = pool_next[e]
+                if i < n_moved and pool_val[e] == moved[i]:
+                    i += 1
+                    if prev == -1:
+                        head[sp] = ne
+                    else:
+                        pool_next[prev] = ne
+                    pool_next[e] = free[0]
+                    free[0] = e
+                else:
+                    prev = e
+                e = ne
+            tail = -1
+            for i in range(n_moved):
+                e = free[0]
+                if e != -1:
+                    free[0] = pool_next[e]
+                else:
+                    e = free[1]
+                    free[1] += 1
+                pool_val[e] = moved[i]
+                pool_next[e] = -1
+                if tail == -1:
+                    head[k] = e
+                else:
+                    pool_next[tail] = e
+                tail = e
+        # new faces join the sets of their corners (the largest indices: at the front)
+        for j in range(n_new):
+            fi = f0 + j
+            for c in range(3):
+                v = dface[fi, c]
+                dup = False
+                for c0 in range(c):
+                    if dface[fi, c0] == v:
+                        dup = True
+                if dup:
+                    continue
+                e = free[0]
+                if e != -1:
+                    free[0] = pool_next[e]
+                else:
+                    e = free[1]
+                    free[1] += 1
+                pool_val[e] = fi
+                pool_next[e] = head[v]
+                head[v] = e
+        nfaces[0] = f0 + n_new
+        # 5. the position: a quantised difference from the split position
+        signs = 0
+        if enc:
+            for a in range(3):
+                d = np.float32(positions[k, a] - dpos[sp, a])
+                q = np.floor(0.5 + abs(np.float64(d)) / np.float64(iq))
+                if q >= 4294967296.0:
+                    return s, BAD_VALUE, k
+                mags[a] = np.int64(q)
+                if d < 0 and mags[a] > 0:
+                    signs |= 1 << a
+        s, signs = _code(enc, buf, s, hists, CTX_POS_SIGNS, signs, 1)
+        if signs < 0:
+            return s, BAD_VALUE, k
+        for a in range(3):
+            s, mags[a] = _code(enc, buf, s, hists, CTX_POS_X + a, mags[a], 4)
+            if mags[a] < 0:
+                return s, BAD_VALUE, k
+            r = fiq * np.float32(mags[a])
+            if signs & (1 << a):
+                r = -r
+            dpos[k, a] = r + dpos[sp, a]
+    return s, OK, end
+
+
+@_jit
+def _init_sets(dface, nbf, head, pool_val, pool_next, free):  # pragma: no cover - compiled
+    """The face sets of the base mesh's nbf faces (each face once per distinct corner)."""
+    for f in range(nbf):
+        for c in range(3):
+            v = dface[f, c]
+            if (c > 0 and dface[f, 0] == v) or (c > 1 and dface[f, 1] == v):
+                continue
+            e = free[1]
+            free[1] += 1
+            pool_val[e] = f
+            pool_next[e] = head[v]
+            head[v] = e
+
+
+class _State:
+    """The decoder state carried from one progressive block to the next (see :func:`_updates`)."""
+
+    def __init__(self, n: int, m: int, base_positions: np.ndarray, base_faces: np.ndarray,
+                 base_orig: np.ndarray | None = None) -> None:
+        nb, nbf = len(base_positions), len(base_faces)
+        self.dpos = np.zeros((n, 3), np.float32)
+        self.dpos[:nb] = base_positions
+        self.dface = np.full((max(m, nbf), 3), -1, np.int64)
+        self.dface[:nbf] = base_faces
+        self.dorig = np.zeros((len(self.dface), 3) if base_orig is not None else (0, 3), np.int64)
+        if base_orig is not None:
+            self.dorig[:nbf] = base_orig
+        self.nfaces = np.array([nbf], np.int64)
+        self.head = np.full(n, -1, np.int64)
+        self.pool_val = np.zeros(3 * len(self.dface) + 3, np.int64)
+        self.pool_next = np.zeros(3 * len(self.dface) + 3, np.int64)
+        self.free = np.array([-1, 0], np.int64)
+        _init_sets(self.dface, nbf, self.head, self.pool_val, self.pool_next, self.free)
+
+
+_E = np.zeros(0, np.int64)
+_E2 = np.zeros((0, 3), np.int64)
+_EB = np.zeros(0, np.bool_)
+_EF = np.zeros((0, 3), np.float32)
+
+
+@dataclass(frozen=True, eq=False)
+class EncodedMesh:
+    """One mesh, progressively: the base mesh, the coded updates, what a decoder rebuilds.
+
+    base_positions (nb, 3) float32, base_faces (f, 3) int64: the base mesh;
+    updates : the coded resolution updates nb .. n - 1 (flushed), for one continuation block;
+    positions (n, 3) float32 and faces (m, 3) int64: the decoded mesh, in decoder order;
+    order (n,) int64: decoded vertex i is the given vertex order[i].
+    """
+
+    base_positions: np.ndarray
+    base_faces: np.ndarray
+    updates: bytes
+    positions: np.ndarray
+    faces: np.ndarray
+    order: np.ndarray
+
+
+def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float) -> EncodedMesh:
+    """Encode a mesh progressively: positions (n, 3) float32, faces (m, 3) int64, step > 0.
+
+    Raises PositionStepError when a position difference is 2^31 steps or more.
+    """
+    positions = np.ascontiguousarray(positions, dtype=np.float32)
+    faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    n, m = len(positions), len(faces)
+    co = collapse_order(n, faces)
+    p = np.ascontiguousarray(positions[co.order])
+    nb = co.n_base
+    if n > nb:
+        span = np.abs(p[nb:].astype(np.float64) - p[co.parent[nb:]].astype(np.float64)).max()
+        if not span / step < 2.0**31:
+            raise PositionStepError(f"an edge of {span:g} is {span / step:.3g} steps of {step:g}, past a U32 magnitude")
+    fo = co.faces
+    degenerate = (fo[:, 0] == fo[:, 1]) | (fo[:, 1] == fo[:, 2]) | (fo[:, 0] == fo[:, 2])
+    death, third, left, cur = _collapse(nb, co.parent, fo, degenerate)
+    alive = (death < 0) & ~degenerate
+    base_faces = np.r_[cur[alive], fo[degenerate]]
+    base_orig = np.r_[fo[alive], fo[degenerate]]
+    created = np.flatnonzero(death >= 0)
+    created = created[np.argsort(death[created], kind="stable")]
+    new_ptr = np.zeros(n + 1, np.int64)
+    new_ptr[1:] = np.cumsum(np.bincount(death[created], minlength=n))
+    capacity = coder.capacity_bytes(12 * n + 6 * m + 64)
+    while True:
+        st = _State(n, m, p[:nb], base_faces, base_orig)
+        buf = np.zeros(capacity, np.uint8)
+        hists = coder.new_histograms(N_SLOTS)
+        s, code, k = _updates(True, buf, coder.INITIAL, hists, nb, n, float(step), st.dpos, st.dface, st.dorig,
+                              st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
+                              p, co.parent, new_ptr, created, fo, third, left, co.tin, co.tout)
+        if code == NO_ROOM:
+            capacity *= 2
+            continue
+        if code != OK:
+            raise PositionStepError(f"update {k}: {_MESSAGES.get(code, code)}")
+        break
+    _, size = coder.flush(buf, s, n > nb)
+    return EncodedMesh(p[:nb].copy(), base_faces, buf[:size].tobytes(), st.dpos, st.dface[: st.nfaces[0]].copy(),
+                       co.order)
+
+
+def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base_faces: np.ndarray,
+                   blocks: list[tuple[int, int, bytes]]) -> tuple[np.ndarray, np.ndarray, int]:
+    """Rebuild a mesh from its base and its progressive blocks [(start, end, coded updates)].
+
+    n, m : the declaration's position and face counts; step its position inverse quantisation.
+    Returns (positions (r, 3) float32, faces
+    (f, 3) int64, r) at the resolution r the blocks reach. Raises ValueError naming the update.
+    """
+    st = _State(n, m, np.asarray(base_positions, np.float32), np.asarray(base_faces, np.int64))
+    res = len(base_positions)
+    for start, end, data in blocks:
+        if start != res or end < start or end > n:
+            raise ValueError(f"a progressive block covers updates {start} .. {end}, expected from {res} up to {n}")
+        buf = np.frombuffer(bytes(data) + bytes(72), dtype=np.uint8).copy()
+        hists = coder.new_histograms(N_SLOTS)
+        s, code, k = _updates(False, buf, coder.INITIAL, hists, start, end, float(step), st.dpos, st.dface, st.dorig,
+                              st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
+                              _EF, _E, _E, _E, _E2, _E, _EB, _E, _E)
+        if code != OK or (s[3] >> 3) > len(data) + 8:
+            raise ValueError(f"update {k}: {_MESSAGES.get(code if code != OK else PAST_END, code)}")
+        res = end
+    return st.dpos[:res].copy(), st.dface[: st.nfaces[0]].copy(), res
