@@ -161,6 +161,34 @@ def _bfs(n, indptr, indices, forced):  # pragma: no cover - compiled
 
 
 @_jit
+def _adjacency(n, faces):  # pragma: no cover - compiled
+    """(indptr (n + 1,), indices) of the vertex neighbours along face edges, in face order
+    (an edge of two faces is listed twice; self-loops of degenerate faces are left out)."""
+    deg = np.zeros(n + 1, np.int64)
+    for f in range(faces.shape[0]):
+        for c in range(3):
+            a = faces[f, c]
+            b = faces[f, c + 1 if c < 2 else 0]
+            if a != b:
+                deg[a + 1] += 1
+                deg[b + 1] += 1
+    for v in range(n):
+        deg[v + 1] += deg[v]
+    fill = deg[:n].copy()
+    indices = np.empty(deg[n], np.int64)
+    for f in range(faces.shape[0]):
+        for c in range(3):
+            a = faces[f, c]
+            b = faces[f, c + 1 if c < 2 else 0]
+            if a != b:
+                indices[fill[a]] = b
+                fill[a] += 1
+                indices[fill[b]] = a
+                fill[b] += 1
+    return deg, indices
+
+
+@_jit
 def _preorder(parent):  # pragma: no cover - compiled
     """(tin, tout): u is an ancestor-or-self of v iff tin[u] <= tin[v] < tout[u]."""
     n = parent.shape[0]
@@ -212,14 +240,8 @@ def collapse_order(n: int, faces: np.ndarray) -> CollapseOrder:
     degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
     forced = np.zeros(n, np.bool_)
     forced[faces[degenerate].ravel()] = True
-    a = faces[:, [0, 1, 2, 1, 2, 0]].reshape(-1, 2)
-    a = a[a[:, 0] != a[:, 1]]
-    a = np.r_[a, a[:, ::-1]]
-    a = a[np.lexsort((a[:, 1], a[:, 0]))]
-    indptr = np.zeros(n + 1, np.int64)
-    np.add.at(indptr, a[:, 0] + 1, 1)
-    indptr = np.cumsum(indptr)
-    order, parent_old, nb = _bfs(n, indptr, np.ascontiguousarray(a[:, 1]), forced)
+    indptr, indices = _adjacency(n, faces)
+    order, parent_old, nb = _bfs(n, indptr, indices, forced)
     rank = np.empty(n, np.int64)
     rank[order] = np.arange(n)
     po = parent_old[order]

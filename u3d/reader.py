@@ -40,7 +40,7 @@ class DecodedMesh:
     positions (n, 3) float32; faces (m, 3) int64 position indices; the ``base`` record holds
     every array of the mesh (see :class:`u3d.records.BaseMesh`): as stored for a base mesh, or
     rebuilt from the base mesh and the progressive continuations (``progressive``, in file order;
-    ``stored_base`` is then the base mesh block itself). Vertices and faces of a progressive mesh
+``stored_base`` is the base mesh block itself). Vertices and faces of a progressive mesh
     come in decoder order (base, then one vertex and its new faces per update).
     """
 
@@ -238,7 +238,7 @@ def decode(data: bytes) -> DecodedFile:
             full = _rebuild(declarations[name], base, ups, offsets.get(id(ups[0]), 0))
             meshes[name] = DecodedMesh(declarations[name], full, tuple(ups), base)
         else:
-            meshes[name] = DecodedMesh(declarations[name], base)
+            meshes[name] = DecodedMesh(declarations[name], base, (), base)
     textures = {
         name: DecodedTexture(d, tuple(images.get(name, {}).get(i, b"") for i in range(len(d.images))))
         for name, d in tex_decl.items()

@@ -1,0 +1,198 @@
+"""The progressive (CLOD progressive mesh continuation) writer and its reader twin."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import u3d
+from u3d import progressive as prog
+from u3d.bitstream import BitReader
+from u3d.blocks import read_blocks
+from u3d.records import BaseMesh, MeshDeclaration, ModifierChain, ProgressiveMesh
+from u3d_scenes import grid_mesh
+
+STEP = 0.125  # a power of two: positions on its grid are decoded exactly
+
+
+def scene_of(*meshes: u3d.Mesh, colors: bool = False) -> u3d.Scene:
+    models = tuple(u3d.Model(f"part{i}", m, "s", parent="obj") for i, m in enumerate(meshes))
+    return u3d.Scene((u3d.Group("obj"),) + models, (u3d.Shader("s", "m", vertex_colors=colors),), (u3d.Material("m"),))
+
+
+def corner_triples(positions: np.ndarray, faces: np.ndarray, step: float) -> list:
+    """Faces as sorted position triples (in grid steps), each rotated to its smallest corner first."""
+    q = np.rint(np.asarray(positions, np.float64) / step).astype(np.int64)
+    out = []
+    for f in np.asarray(faces):
+        t = [tuple(q[i]) for i in f]
+        r = min(range(3), key=lambda i: t[i:] + t[:i])
+        out.append(tuple(t[r:] + t[:r]))
+    return sorted(out)
+
+
+def used_positions(positions, step):
+    return sorted(map(tuple, np.rint(np.asarray(positions, np.float64) / step).astype(np.int64)))
+
+
+def blocks_of(data: bytes, kind) -> list:
+    out = []
+    for rec, _ in read_blocks(data):
+        for r in (rec.blocks if isinstance(rec, ModifierChain) else (rec,)):
+            if isinstance(r, kind):
+                out.append(r)
+    return out
+
+
+@st.composite
+def small_mesh(draw):
+    """A few components, isolated vertices, degenerate and duplicate faces; positions on the grid."""
+    n = draw(st.integers(1, 24))
+    m = draw(st.integers(1, 40))
+    faces = draw(st.lists(st.tuples(*(st.integers(0, n - 1),) * 3), min_size=m, max_size=m))
+    if faces and draw(st.booleans()):
+        faces = faces + faces[: draw(st.integers(1, len(faces)))]  # duplicates
+    pos = draw(st.lists(st.tuples(*(st.integers(-40, 40),) * 3), min_size=n, max_size=n))
+    return u3d.Mesh(np.asarray(pos, np.float32) * STEP, np.asarray(faces, np.int64).reshape(-1, 3))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(small_mesh(), min_size=1, max_size=3))
+def test_round_trip_of_random_meshes(meshes):
+    data = u3d.encode(scene_of(*meshes), progressive=u3d.Progressive(STEP))
+    f = u3d.decode(data)
+    for i, mesh in enumerate(meshes):
+        got = f.mesh_of(f"part{i}")
+        assert got.positions.shape == (mesh.n_positions, 3)
+        assert got.faces.shape == (mesh.n_faces, 3)
+        assert used_positions(got.positions, STEP) == used_positions(mesh.positions, STEP)
+        assert corner_triples(got.positions, got.faces, STEP) == corner_triples(mesh.positions, mesh.faces, STEP)
+        assert got.declaration.min_resolution == len(got.stored_base.positions)
+
+
+@settings(max_examples=60, deadline=None)
+@given(small_mesh(), st.floats(1e-3, 10.0))
+def test_positions_within_half_a_step(mesh, step):
+    rng = np.random.default_rng(len(mesh.faces))
+    positions = (np.asarray(mesh.positions, np.float64) + rng.uniform(-1, 1, (mesh.n_positions, 3))).astype(np.float32)
+    enc = prog.encode_updates(positions, mesh.faces, step)
+    got, faces, r = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
+                                        [(len(enc.base_positions), len(positions), enc.updates)])
+    assert r == len(positions) and np.array_equal(got, enc.positions) and np.array_equal(faces, enc.faces)
+    tolerance = np.float32(step) / 2 + 4 * np.spacing(np.abs(positions).max() + 2 * step, dtype=np.float32)
+    assert np.abs(got - positions[enc.order]).max() <= tolerance
+    # the decoded faces are the given ones, vertex for vertex, up to a rotation of the corners
+    rank = np.empty(len(positions), np.int64)
+    rank[enc.order] = np.arange(len(positions))
+    canon = lambda fs: sorted(tuple(np.roll(t, -int(np.argmin(t)))) for t in np.asarray(fs).tolist())  # noqa: E731
+    assert canon(faces) == canon(rank[np.asarray(mesh.faces, np.int64)]) if mesh.n_faces else len(faces) == 0
+
+
+def test_grid_is_written_progressively_and_much_smaller():
+    mesh = grid_mesh(20, normals=False, colors=False)
+    data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(0.001))
+    (decl,) = blocks_of(data, MeshDeclaration)
+    (base,) = blocks_of(data, BaseMesh)
+    (upd,) = blocks_of(data, ProgressiveMesh)
+    assert (decl.min_resolution, decl.max_resolution, decl.position_count, decl.face_count) == (1, 441, 441, 800)
+    assert decl.position_iq == pytest.approx(0.001) and decl.attributes & 1
+    assert len(base.positions) == 1 and base.face_count == 0
+    assert (upd.start_resolution, upd.end_resolution) == (1, 441)
+    assert len(data) * 3 < len(u3d.encode(scene_of(mesh)))
+    got = u3d.decode(data).mesh_of("part0")
+    assert corner_triples(got.positions, got.faces, 0.001) == corner_triples(mesh.positions, mesh.faces, 0.001)
+
+
+def test_explicit_triangle_stream():
+    """One triangle, every field of the stream read back in its context.
+
+    Base: vertex 0 alone (the component's root). Update 1 splits vertex 1 off 0: no face yet
+    (a face needs three distinct positions). Update 2 splits vertex 2 off 0 and creates the
+    face (2, 0, 1) = (new, split, third), orientation 'right' (2); the split position has no
+    faces, so its local position set is empty and the third position 1 is coded globally (type
+    2) in the static context of the resolution. No faces at the split position: no stay/move
+    flags. Positions: sign bits (x 1, y 2, z 4) and magnitudes in steps from the split position.
+    """
+    mesh = u3d.Mesh(np.array([[0, 0, 0], [2, 0, 0], [0, 3, -1]], np.float32) * STEP, np.array([[0, 1, 2]]))
+    data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(STEP))
+    (upd,) = blocks_of(data, ProgressiveMesh)
+    assert (upd.start_resolution, upd.end_resolution) == (1, 3)
+    r = BitReader(upd.updates)
+    values = []
+    for k in (1, 2):
+        values.append(("split", r.compressed(0x400 + k)))
+        values.append(("colours", r.compressed(99, 2), r.compressed(101, 2), r.compressed(123, 2)))
+        n_new = r.compressed(1)
+        values.append(("new faces", n_new))
+        for _ in range(n_new):
+            shading, orient, kind = r.compressed(65), r.compressed(2, 1), r.compressed(3, 1)
+            third = r.compressed(4) if kind == 1 else r.compressed(0x400 + k)
+            values.append(("face", shading, orient, kind, third))
+        values.append(("position", r.compressed(20, 1), r.compressed(21), r.compressed(22), r.compressed(23)))
+    assert values == [
+        ("split", 0), ("colours", 0, 0, 0), ("new faces", 0), ("position", 0b000, 2, 0, 0),
+        ("split", 0), ("colours", 0, 0, 0), ("new faces", 1), ("face", 0, 2, 2, 1), ("position", 0b100, 0, 3, 1),
+    ]
+    assert r.u32() == 0  # the flush
+    assert (r.bit_count + 7) // 8 == len(upd.updates)
+    got = u3d.decode(data).mesh_of("part0")
+    assert got.positions.tolist() == (mesh.positions).tolist()
+    assert got.faces.tolist() == [[2, 0, 1]]
+
+
+def test_meshes_with_colours_normals_or_uvs_fall_back_to_the_base_mesh():
+    plain = grid_mesh(3, normals=False, colors=False)
+    coloured = grid_mesh(3, normals=False, colors=True, seed=2)
+    with_normals = grid_mesh(3, normals=True, colors=False)
+    textured = grid_mesh(2, normals=False, colors=False, uvs=True)
+    sc = scene_of(plain, coloured, with_normals, textured)
+    sc = u3d.Scene(sc.nodes[:2] + (u3d.Model("part1", coloured, "vc", parent="obj"),) + sc.nodes[3:],
+                   sc.shaders + (u3d.Shader("vc", "m", vertex_colors=True),), sc.materials)
+    data = u3d.encode(sc, progressive=u3d.Progressive(STEP))
+    assert [u.name for u in blocks_of(data, ProgressiveMesh)] == ["part0"]
+    f = u3d.decode(data)
+    got = f.mesh_of("part1")
+    assert got.progressive == () and np.array_equal(got.colors, coloured.colors)
+    assert np.array_equal(f.mesh_of("part2").normals, with_normals.normals)
+    assert np.array_equal(f.mesh_of("part3").uvs, textured.uvs)
+    assert len(f.mesh_of("part0").progressive) == 1
+
+
+def test_no_compression_profile_writes_base_meshes():
+    mesh = grid_mesh(3, normals=False, colors=False)
+    data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(STEP), no_compression=True)
+    assert data == u3d.encode(scene_of(mesh), no_compression=True)
+
+
+def test_default_is_unchanged(scene):
+    assert u3d.encode(scene, progressive=None) == u3d.encode(scene)
+
+
+@pytest.mark.parametrize("step", [0, -1.0, float("nan"), float("inf"), "0.1", True])
+def test_bad_step_is_refused(step):
+    with pytest.raises(u3d.SceneError) as info:
+        u3d.encode(scene_of(grid_mesh(2, normals=False, colors=False)), progressive=u3d.Progressive(step))
+    assert (info.value.node, info.value.field) == ("<file>", "progressive.position_step")
+
+
+def test_bad_option_is_refused():
+    with pytest.raises(u3d.SceneError, match="progressive: must be a u3d.Progressive"):
+        u3d.encode(scene_of(grid_mesh(2, normals=False, colors=False)), progressive=0.1)
+
+
+def test_step_too_fine_for_the_edges_names_the_model():
+    mesh = u3d.Mesh(np.array([[0, 0, 0], [1e6, 0, 0], [0, 1e6, 0]], np.float32), np.array([[0, 1, 2]]))
+    with pytest.raises(u3d.SceneError) as info:
+        u3d.encode(scene_of(mesh), progressive=u3d.Progressive(1e-6))
+    assert (info.value.node, info.value.field) == ("part0", "mesh.positions")
+
+
+def test_corrupt_updates_are_refused_with_the_offset():
+    mesh = grid_mesh(6, normals=False, colors=False)
+    data = bytearray(u3d.encode(scene_of(mesh), progressive=u3d.Progressive(0.01)))
+    (upd,) = blocks_of(bytes(data), ProgressiveMesh)
+    at = bytes(data).index(upd.updates)
+    data[at : at + len(upd.updates)] = bytes(255 - b for b in upd.updates)
+    with pytest.raises(u3d.DecodeError, match="progressive mesh 'part0'"):
+        u3d.decode(bytes(data))
