@@ -81,7 +81,9 @@ def scan(name: str, path: Path) -> tuple[str, dict]:
 
 
 def meshes(quick: bool):
-    yield grid(200 if quick else 449)
+    name, a = grid(200 if quick else 449)
+    yield name, a
+    yield name + " (geometry)", dict(positions=a["positions"], faces=a["faces"])
     for name, rel in [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply"), ("nefertiti", "nefertiti/nefertiti-lowres.obj"),
                       ("demosthenes", "demosthenes/demosthenes-low-res.obj"),
                       ("bali_mask (geometry)", "bali_mask/mask-gltf-2.0_separated-valid.gltf")]:
@@ -90,7 +92,7 @@ def meshes(quick: bool):
 
 
 def encode_arrays(a: dict, mesh_fn=lambda m: m, *, normals=True, **kw) -> tuple[bytes, u3d.Mesh]:
-    mesh = mesh_fn(u3d.Mesh(a["positions"], a["faces"], a["normals"] if normals else None, a.get("colors")))
+    mesh = mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None, a.get("colors")))
     scene = u3d.Scene((u3d.Model("scan", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors="colors" in a),),
                       (u3d.Material("m"),))
     return u3d.encode(scene, **kw), mesh
@@ -98,7 +100,7 @@ def encode_arrays(a: dict, mesh_fn=lambda m: m, *, normals=True, **kw) -> tuple[
 
 def encode_pieces(a: dict, mesh_fn, *, normals=True) -> bytes:
     """The mesh cut into models of at most 0x3FFE vertices under one group (static indices)."""
-    mesh = layout.first_use_order(mesh_fn(u3d.Mesh(a["positions"], a["faces"], a["normals"] if normals else None,
+    mesh = layout.first_use_order(mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None,
                                                    a.get("colors"))))
     models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan")
                    for i, piece in enumerate(layout.split_for_static_indices(mesh)))
@@ -146,6 +148,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="a 80k-face synthetic mesh instead of 400k")
     args = parser.parse_args()
     encode_arrays(grid(8)[1])  # compile the kernels outside the timings
+    encode_arrays(grid(8)[1], normals=False, progressive=u3d.Progressive(0.01))
     tmp = Path(tempfile.mkdtemp(prefix="u3d-bench-"))
     env = locale_env(tmp)
     rows = []
@@ -156,6 +159,9 @@ def main() -> None:
         pml = pymeshlab_save(a, tmp, env)
         step = layout.power_of_two_step(pml["step"]) if pml else 2.0 ** -12
         snap = lambda mesh: layout.snap_normals(layout.snap_positions(mesh, step))  # noqa: E731
+        pstep = pml["step"] if pml else step
+        prog = lambda s: encode_arrays(a, normals=False, progressive=u3d.Progressive(s))[0]  # noqa: E731
+        prog_seconds = best_time(lambda: prog(pstep))
         variants = {
             "default": data,
             "snap": encode_arrays(a, snap)[0],
@@ -164,17 +170,20 @@ def main() -> None:
             "plain": encode_arrays(a, snap, no_compression=True)[0],
             "pieces": encode_pieces(a, snap),
             "pieces-normals": encode_pieces(a, snap, normals=False),
+            "progressive": prog(pstep),
+            "prog-p2": prog(step),
         }
         sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
-        rows.append((name, m, seconds, pml, step, len(data), sizes))
-    print(f"{'mesh':22} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
-          f"{'pml step':>9} {'our step':>9} | {'pml flate':>9} (n,c) | " + " ".join(f"{k:>12}" for k in rows[0][6]))
-    for name, m, seconds, pml, step, raw, sizes in rows:
+        rows.append((name, m, seconds, pml, step, len(data), sizes, prog_seconds))
+    print(f"{'mesh':26} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
+          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} | {'pml flate':>9} (n,c) | "
+          + " ".join(f"{k:>12}" for k in rows[0][6]))
+    for name, m, seconds, pml, step, raw, sizes, prog_seconds in rows:
         ps = f"{pml['seconds']:7.2f} {pml['seconds'] / seconds:7.0f}x" if pml else f"{'failed':>7} {'-':>8}"
         pf = f"{pml['flate']:9d} ({pml['normals']},{pml['colors']})" if pml else f"{'-':>9} (-,-)"
         ratio = lambda s: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
-        print(f"{name:22} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
-              f"{pf} | " + " ".join(ratio(s) for s in sizes.values()))
+        print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
+              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
     print("\nsizes: zlib level 6 bytes, and the ratio to pymeshlab's; (n,c) = normal and colour counts in"
           " pymeshlab's file; pml step = its position inverse quantisation (quality 500)")
 
