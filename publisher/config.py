@@ -335,11 +335,17 @@ class PdfSettings(_Section):
     colour_bits: int = Field(6, ge=1, le=8)
     """Bits kept per colour channel of vertex colours (6: 64 levels, invisible on scan colour; 8:
     exact); fewer bits mean a smaller palette, so shorter colour indices."""
+    mesh_encoding: Literal["progressive", "base"] = "progressive"
+    """How each segment's mesh is coded in the U3D: "progressive" (what Acrobat's and MeshLab's own
+    exporters write: a small base mesh plus one vertex split per vertex, positions quantised to
+    ``position_step`` and coded as differences along the surface, several times smaller) for meshes
+    without colours, UVs or normals, a base mesh otherwise; "base": every mesh as one base mesh
+    (plain float32 values). Needs a position_step other than "off"."""
     split_models: bool = True
-    """Cut each segment into sub-models of fewer than 16,383 vertices under a group node named by the
-    segment id, so every face index is arithmetic-coded in a small static context (the standard
-    writes larger index arrays as plain 32-bit values). Views hide or show the group and all its
-    sub-models together."""
+    """Cut each segment written as a base mesh into sub-models of fewer than 16,383 vertices under a
+    group node named by the segment id, so every face index is arithmetic-coded in a small static
+    context (the standard writes larger index arrays as plain 32-bit values). Views hide or show the
+    group and all its sub-models together."""
     piece_vertices: int = Field(4096, ge=64, le=0x3FFE)
     """With split_models: the most vertices one sub-model holds; each face index then costs
     log2(piece_vertices) bits (12 for 4096), while smaller pieces repeat more vertices on their cuts."""

@@ -157,3 +157,37 @@ def test_the_pipeline_runs_the_pdf_builder_when_enabled():
     assert "pdf" not in [name for name, _ in deliverable_builders(project(pdf={"enabled": False}))]
     files = dict(deliverable_builders(project()))["pdf"](publication(pdf={"engine": "native"}))
     assert list(files) == ["test-column.pdf"] and files["test-column.pdf"].startswith(b"%PDF-")
+
+
+def _triangles(positions, faces, step):
+    """Each face as its three corners on the grid of ``step`` (corners rotated to the smallest first), sorted."""
+    grid = np.rint(np.asarray(positions, np.float64)[faces] / step).astype(np.int64)  # (m, 3, 3)
+    keys = grid @ np.array([1, 1 << 21, 1 << 42])
+    first = np.argmin(keys, axis=1)
+    rolled = np.stack([np.roll(g, -k, axis=0) for g, k in zip(grid, first)]).reshape(len(grid), 9)
+    return rolled[np.lexsort(rolled.T[::-1])]
+
+
+@pytest.mark.parametrize("encoding", ["progressive", "base"])
+def test_colourless_segments_are_coded_progressively(encoding):
+    """Without colours, each segment is one progressive model (no sub-models: indices are not
+    stored as arrays); decoded, it draws the segment's faces on the position grid."""
+    mesh = column_mesh(96, 60).with_(colors=None)
+    settings = PdfSettings(mesh_encoding=encoding, piece_vertices=512)
+    model = build_model3d(Lod("full", mesh, "original"), SEGMENTS, settings)
+    decoded = u3d.decode(model.data)
+    if encoding == "base":
+        assert model.progressive == 0 and any(len(p.models) > 1 for p in model.parts)
+        return
+    assert model.progressive == len(model.parts) == 3
+    assert all(p.models == (p.node,) for p in model.parts)
+    for segment, part in zip(SEGMENTS, model.parts):
+        node = decoded.models[part.node]
+        found = decoded.meshes[node.resource]
+        assert found.progressive and found.declaration.position_iq == pytest.approx(model.step)
+        faces = mesh.faces[mesh.labels == segment.code]
+        assert len(found.faces) == part.faces == len(faces)
+        assert np.array_equal(_triangles(found.positions, found.faces, model.step),
+                              _triangles(mesh.vertices, faces, model.step))
+    smaller = build_model3d(Lod("full", mesh, "original"), SEGMENTS, PdfSettings(mesh_encoding="base"))
+    assert model.flate_size < smaller.flate_size / 2

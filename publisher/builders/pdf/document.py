@@ -163,8 +163,10 @@ def _processing(publication: Publication, model: Model3D) -> tuple[Fact, ...]:
     colour = ("texture (JPEG)" if model.textured else f"vertex colours, {model.colour_bits} bits per channel"
               if model.colour_bits else "none")
     grid = "float32" if model.step is None else f"snapped to {_length(model.step, units)}"
+    coding = ("progressive mesh (base mesh and vertex splits)" if model.progressive == len(model.parts)
+              else "base mesh" if not model.progressive else "progressive and base meshes")
     facts.append(Fact("Embedded model", f"level {lod.name}: {lod.mesh.n_faces:,} faces, {parts}; U3D (ECMA-363) "
-                      f"base mesh, {_bytes(len(model.data))} ({_bytes(model.flate_size)} compressed); colour: {colour}; "
+                      f"{coding}, {_bytes(len(model.data))} ({_bytes(model.flate_size)} compressed); colour: {colour}; "
                       f"positions {grid}; normals {'stored' if model.normals else 'computed by the viewer'}"))
     if publication.origin.any():
         facts.append(Fact("Coordinate origin", "model coordinates are relative to ("

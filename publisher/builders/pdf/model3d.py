@@ -6,7 +6,9 @@ sub-models of at most ``piece_vertices`` vertices (their face indices are then c
 contexts instead of plain 32-bit values). The human name, description, material and period go into
 the node's metadata. Colour is the level's texture (embedded as JPEG) or its vertex colours,
 quantised to ``colour_bits``; positions are snapped to a power-of-two grid; normals are left out
-unless asked for (viewers recompute them).
+unless asked for (viewers recompute them). With ``mesh_encoding = "progressive"`` the meshes u3d can
+write progressively (see :func:`u3d.build.writes_progressively`) are one model per segment, coded as a
+base mesh plus vertex splits on that grid.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import u3d
+from u3d.build import writes_progressively
 from u3d.layout import power_of_two_step, snap_positions
 from u3d.pieces import split_compact
 
@@ -64,6 +67,8 @@ class Model3D:
     textured: bool
     normals: bool
     colour_bits: int | None
+    progressive: int = 0
+    """How many of the parts are coded progressively (base mesh plus vertex splits)."""
 
     @property
     def flate_size(self) -> int:
@@ -141,11 +146,13 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
     if mesh.colors is not None and not textured:
         colors = quantise_colours(mesh.colors, settings.colour_bits)
     step = position_step(mesh, settings)
+    progressive = u3d.Progressive(step) if settings.mesh_encoding == "progressive" and step is not None else None
     shader = u3d.Shader(SHADER, MATERIAL, texture=TEXTURE if textured else None, vertex_colors=colors is not None)
     material = u3d.Material(MATERIAL, ambient=(0.25, 0.25, 0.25), diffuse=(0.8, 0.8, 0.8) if colors is None and not textured
                             else (1.0, 1.0, 1.0), specular=(0.02, 0.02, 0.02))
     nodes: list = []
     parts: list[Part] = []
+    n_progressive = 0
     for segment in segments:
         if not _NODE_NAME.match(segment.id) or "." in segment.id:
             raise StageError(f"segment id {segment.id!r} is not an ASCII node name", where="pdf")
@@ -156,7 +163,11 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
         meta = {"name": segment.name, "description": segment.description, "material": segment.material,
                 "period": segment.period}
         meta = {k: v for k, v in meta.items() if v}
-        if settings.split_models and whole.n_positions > settings.piece_vertices:
+        if progressive is not None and writes_progressively(u3d.Model(segment.id, whole, SHADER)):
+            nodes.append(u3d.Model(segment.id, whole, SHADER, metadata=meta))  # no index arrays to shorten
+            parts.append(Part(segment, segment.id, (segment.id,), len(faces_of), whole.n_positions))
+            n_progressive += 1
+        elif settings.split_models and whole.n_positions > settings.piece_vertices:
             pieces = split_compact(whole, settings.piece_vertices)
             names = tuple(f"{segment.id}-{i}" for i in range(len(pieces)))
             nodes.append(u3d.Group(segment.id, metadata=meta))
@@ -168,11 +179,11 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
     textures = (u3d.Texture(TEXTURE, _texture_jpeg(mesh, settings)),) if textured else ()
     scene = u3d.Scene(tuple(nodes), (shader,), (material,), textures)
     try:
-        data = u3d.encode(scene)
+        data = u3d.encode(scene, progressive=progressive)
     except u3d.U3DError as exc:
         raise StageError(f"level {lod.name!r}: U3D encoding failed: {exc}", where="pdf") from exc
     return Model3D(data, tuple(parts), lod, step, textured, settings.normals and mesh.normals is not None,
-                   None if colors is None else settings.colour_bits)
+                   None if colors is None else settings.colour_bits, n_progressive)
 
 
 def choose_lod(lods: tuple[Lod, ...], segments: tuple[Segment, ...], settings: PdfSettings) -> Model3D:
