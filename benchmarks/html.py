@@ -8,14 +8,15 @@ For the sample column (generated, reconstructed at depth 10) and every shared sc
   same level (geometry only: image bytes left out, since ours is a JPEG at html.texture_quality and
   gltfpack passes the input PNG through; target: ours no larger). gltfpack defaults to 14-bit positions,
   ours to 16 bits, so gltfpack at ``-vp 16`` is shown too;
-- ``draco``: what the page's model data would weigh with Draco (DracoPy, level 10, the same
-  quantisation) including the decoder it would have to embed (three's gltf Draco wasm + wrapper,
-  gzip + base64), next to ours (gzip + base64, as in the page);
-- in-page timings (performance.now() in headless Chromium, SwiftShader): unpack (base64 + gunzip) and
-  decode (GLTFLoader.parse with MeshoptDecoder) per level, and time to first frame (target: a
-  400k-triangle level decoded in at most 50 ms).
+- codecs: the single file built with ``html.codec = "meshopt"`` and with ``"draco"`` (DracoPy level 10,
+  the same quantisation, the page then carrying Draco's decoder), their sizes and page/PLY, and which one
+  ``"auto"`` takes;
+- in-page timings for both pages (performance.now() in headless Chromium, SwiftShader; median of
+  ``--repeats`` page loads): unpack (base-128 + gunzip) and decode (GLTFLoader.parse with MeshoptDecoder,
+  or with our main-thread Draco decoder) per level, Draco's one-off decoder start (unpack the wasm and
+  wrapper, instantiate), and time to first frame (target: a 400k-triangle level decoded in at most 50 ms).
 
-Usage: python benchmarks/html.py [--scans column,bali_mask,...] [--depth 10] [--threads 2]
+Usage: python benchmarks/html.py [--scans column,bali_mask,...] [--depth 10] [--threads 2] [--repeats 3]
 Needs the built viewer bundle (npm ci && npm run build) and node_modules/.bin/gltfpack.
 """
 
@@ -28,8 +29,6 @@ from pathlib import Path
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 
 import argparse
-import base64
-import gzip
 import json
 import subprocess
 import tempfile
@@ -42,12 +41,12 @@ DATA = REPO.parent / "shared" / "data"
 sys.path.insert(0, str(REPO))
 
 from publisher.builders.html import build_html  # noqa: E402
-from publisher.builders.html.geometry import _wedges, position_grid, split_parts  # noqa: E402
+from publisher.builders.html.geometry import _wedges  # noqa: E402
 from publisher.builders.html.glb import glb_chunks  # noqa: E402
 from publisher.builders.html.models import choose_lods, encode_lod  # noqa: E402
 from publisher.config import project_from_dict  # noqa: E402
 from publisher.ingest import read_scan, write_ply  # noqa: E402
-from publisher.model import Lod, Mesh  # noqa: E402
+from publisher.model import Mesh  # noqa: E402
 from publisher.publication import Publication, default_segments  # noqa: E402
 from publisher.stages.lods import make_lods  # noqa: E402
 from publisher.views import standard_views  # noqa: E402
@@ -62,7 +61,7 @@ SCANS = {  # name -> (path under shared/data or None for the sample, up axis, le
     "demosthenes": ("demosthenes/demosthenes-low-res.obj", "y", (0.25, 0.05)),
 }
 GLTFPACK = REPO / "node_modules" / ".bin" / "gltfpack"
-DRACO_DIR = REPO / "node_modules" / "three" / "examples" / "jsm" / "libs" / "draco" / "gltf"
+CODECS = ("meshopt", "draco")
 
 
 def surface(name: str, depth: int, threads: int, work: Path) -> tuple[Mesh, Path]:
@@ -132,66 +131,48 @@ def gltfpack(glb: bytes, work: Path, *extra: str) -> bytes:
     return out.read_bytes()
 
 
-def b64gz(data: bytes) -> int:
-    return len(base64.b64encode(gzip.compress(data, 9, mtime=0)))
-
-
-def draco_payload(lod: Lod, publication: Publication) -> bytes:
-    """Draco geometry of one level, one buffer per segment part, at the page's quantisation."""
-    import DracoPy
-
-    settings = publication.project.html
-    grid = position_grid(lod.mesh, settings.position_bits)
-    buffers = []
-    for part in split_parts(lod.mesh, publication.segments, grid):
-        points = grid.origin + part.positions.astype(np.float64) * grid.step
-        kwargs = {"colors": part.colors} if part.colors is not None else {}
-        if part.uvs is not None:
-            kwargs.update(tex_coord=part.uvs.astype(np.float64), tex_coord_quantization_bits=12)
-        data = DracoPy.encode(points, part.indices, quantization_bits=settings.position_bits,
-                              compression_level=10, normals=part.normals.astype(np.float64), normal_quantization_bits=8, **kwargs)
-        buffers.append(data)
-    return b"".join(buffers)
-
-
-def meshopt_geometry_payload(lod: Lod, publication: Publication) -> int:
-    """Our GLB of one level, gzip + base64, less the (incompressible) JPEG's base64 when textured."""
-    glb = encode_lod(lod, publication.segments, publication.project.html)
-    gltf, _ = glb_chunks(glb)
-    image = sum(gltf["bufferViews"][im["bufferView"]]["byteLength"] for im in gltf.get("images", []))
-    return b64gz(glb) - len(base64.b64encode(b"x" * image))
-
-
-def draco_decoder_bytes() -> int:
-    """The Draco decoder a page would embed (wasm + its JS wrapper), gzip + base64."""
-    return sum(b64gz((DRACO_DIR / name).read_bytes()) for name in ("draco_decoder.wasm", "draco_wasm_wrapper.js"))
-
-
-def page_timings(page_path: Path, levels: list[str]) -> dict:
-    """Unpack/decode ms per level and first-frame ms from the viewer's own performance.now() records."""
+def page_timings(page_path: Path, levels: list[str], repeats: int) -> dict:
+    """Per level the median unpack/decode ms over ``repeats`` fresh loads of the page, from the viewer's
+    own performance.now() records; Draco's decoder start (readyMs of the first Draco level) and the
+    first frame likewise."""
     from playwright.sync_api import sync_playwright
 
+    runs, messages = [], []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
-        messages = []
-        page.on("console", lambda m: messages.append(f"{m.type}: {m.text}") if m.type in ("error", "warning") else None)
-        page.on("pageerror", lambda e: messages.append(f"page error: {e}"))
-        page.goto(page_path.as_uri())
-        page.wait_for_function("() => window.heritageViewer && window.heritageViewer.ready === true",
-                               timeout=120_000)
-        for level in levels:
-            page.select_option("#hp-lod", level)
-            page.wait_for_function("(n) => window.heritageViewer.state().loaded.includes(n)", arg=level,
-                                   timeout=120_000)
-        timings = page.evaluate("() => window.heritageViewer.state().timings")
-        timings["frames"] = page.evaluate("() => window.heritageViewer.state().frames")
-        timings["messages"] = messages
+        for _ in range(repeats):
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.on("console", lambda m: messages.append(f"{m.type}: {m.text}")
+                    if m.type in ("error", "warning") else None)
+            page.on("pageerror", lambda e: messages.append(f"page error: {e}"))
+            page.goto(page_path.as_uri())
+            page.wait_for_function("() => window.heritageViewer && window.heritageViewer.ready === true",
+                                   timeout=300_000)
+            for level in levels:
+                page.select_option("#hp-lod", level)
+                page.wait_for_function("(n) => window.heritageViewer.state().loaded.includes(n)", arg=level,
+                                       timeout=300_000)
+            runs.append(page.evaluate("() => window.heritageViewer.state().timings"))
+            page.close()
         browser.close()
-    return timings
+
+    def median(values):
+        values = [v for v in values if v is not None]
+        return float(np.median(values)) if values else None
+
+    out = {"levels": {}, "messages": sorted(set(messages)),
+           "firstFrame": median([run["firstFrame"] for run in runs])}
+    for level in levels:
+        records = [run["levels"][level] for run in runs]
+        out["levels"][level] = {key: median([r[key] for r in records]) for key in ("unpackMs", "decodeMs", "readyMs")}
+        out["levels"][level].update(codec=records[0]["codec"], faces=records[0]["faces"],
+                                    decodeAll=[r["decodeMs"] for r in records])
+    # the decoder is made ready once, by the first level loaded (the smallest)
+    out["startMs"] = median([max(r.get("readyMs") or 0 for r in run["levels"].values()) for run in runs])
+    return out
 
 
-def run_case(name: str, depth: int, threads: int) -> dict:
+def run_case(name: str, depth: int, threads: int, repeats: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         t0 = time.perf_counter()
@@ -200,26 +181,30 @@ def run_case(name: str, depth: int, threads: int) -> dict:
         prep = time.perf_counter() - t0
         carried = choose_lods(publication.lods, publication.project.html)
         largest = carried[0]
-        t1 = time.perf_counter()
-        files = build_html(publication)
-        build_s = time.perf_counter() - t1
-        page = work / f"{name}.html"
-        page.write_bytes(files[f"{name}.html"])
+        pages, build_s, timings = {}, {}, {}
+        for codec in (*CODECS, "auto"):
+            t1 = time.perf_counter()
+            files = build_html(publication_for(name, full, source, {"codec": codec}) if codec != "meshopt"
+                               else publication)
+            build_s[codec] = time.perf_counter() - t1
+            pages[codec] = files[f"{name}.html"]
+            if codec in CODECS:
+                path = work / f"{name}-{codec}.html"
+                path.write_bytes(pages[codec])
+                timings[codec] = page_timings(path, [lod.name for lod in carried], repeats)
         ply = len(write_ply(largest.mesh))
         ours = encode_lod(largest, publication.segments, publication.project.html)
         plain = plain_glb(largest.mesh)
         packed = gltfpack(plain, work)
         packed16 = gltfpack(plain, work, "-vp", "16")
-        meshopt_page = sum(meshopt_geometry_payload(lod, publication) for lod in carried)
-        draco_geometry = sum(b64gz(draco_payload(lod, publication)) for lod in carried)
-        timings = page_timings(page, [lod.name for lod in carried])
     return {
-        "name": name, "prep_s": prep, "build_s": build_s, "levels": [(lod.name, lod.mesh.n_faces) for lod in carried],
+        "name": name, "prep_s": prep, "build_s": build_s,
+        "levels": [(lod.name, lod.mesh.n_faces) for lod in carried],
         "largest": largest.name, "largest_faces": largest.mesh.n_faces, "ply": ply,
-        "page": len(files[f"{name}.html"]), "ours": len(ours), "ours_geom": geometry_bytes(ours),
-        "gltfpack": geometry_bytes(packed), "gltfpack16": geometry_bytes(packed16),
-        "meshopt_page_payload": meshopt_page, "draco_geometry": draco_geometry,
-        "draco_page_payload": draco_geometry + draco_decoder_bytes(), "timings": timings,
+        "page": len(pages["meshopt"]), "pages": {codec: len(data) for codec, data in pages.items()},
+        "auto": "draco" if pages["auto"] == pages["draco"] else "meshopt",
+        "ours": len(ours), "ours_geom": geometry_bytes(ours),
+        "gltfpack": geometry_bytes(packed), "gltfpack16": geometry_bytes(packed16), "timings": timings,
     }
 
 
@@ -236,20 +221,29 @@ def print_tables(results: list[dict]) -> None:
         print(f"{r['name']:13} {r['largest']:>8} {r['largest_faces']:>8,} {mb(r['ply']):>7} {mb(r['page']):>7} "
               f"{100 * r['page'] / r['ply']:>7.1f}%  {mb(r['ours_geom']):>6} {mb(r['gltfpack']):>8} "
               f"{mb(r['gltfpack16']):>8}  {levels}")
-    print("\ncodec: the page's geometry for all carried levels, gzip + base64 (MB); Draco + its decoder "
-          f"({mb(draco_decoder_bytes())} MB)")
-    print(f"{'scan':13} {'meshopt':>8} {'draco':>8} {'draco+dec':>9}  smaller page")
+    print("\ncodec: the single file with each codec (MB; Draco's includes its decoder), page / PLY of the "
+          "largest level, and what auto takes")
+    print(f"{'scan':13} {'meshopt':>8} {'draco':>8} {'m/PLY':>7} {'d/PLY':>7} {'draco/m':>8}  auto")
     for r in results:
-        m, d, dd = r["meshopt_page_payload"], r["draco_geometry"], r["draco_page_payload"]
-        print(f"{r['name']:13} {mb(m):>8} {mb(d):>8} {mb(dd):>9}  {'meshopt' if m <= dd else 'draco'}")
-    print("\nin-page timings (headless Chromium, SwiftShader; ms): unpack = base64 + gunzip, decode = GLTFLoader.parse")
-    print(f"{'scan':13} {'level':>8} {'faces':>9} {'unpack':>8} {'decode':>8}   first frame")
+        m, d = r["pages"]["meshopt"], r["pages"]["draco"]
+        print(f"{r['name']:13} {mb(m):>8} {mb(d):>8} {100 * m / r['ply']:>6.1f}% {100 * d / r['ply']:>6.1f}% "
+              f"{d / m:>8.2f}  {r['auto']}")
+    print("\nin-page timings (headless Chromium, SwiftShader; median ms of the page loads): unpack = base-128 + "
+          "gunzip, decode = GLTFLoader.parse; Draco's decoder start (wasm unpacked and instantiated) once per page")
+    print(f"{'scan':13} {'level':>8} {'faces':>9} {'m unpack':>8} {'m decode':>8} {'d unpack':>8} {'d decode':>8} "
+          f"{'d/m':>6}  {'d start':>7} {'1st frame m/d':>14}")
     for r in results:
-        first = r["timings"]["firstFrame"]
+        tm, td = r["timings"]["meshopt"], r["timings"]["draco"]
         for i, (level, faces) in enumerate(r["levels"]):
-            t = r["timings"]["levels"][level]
-            tail = ("n/a" if first is None else f"{first:10.0f}") if i == 0 else ""
-            print(f"{r['name']:13} {level:>8} {faces:>9,} {t['unpackMs']:>8.1f} {t['decodeMs']:>8.1f}   {tail}")
+            a, b = tm["levels"][level], td["levels"][level]
+            ratio = b["decodeMs"] / a["decodeMs"] if a["decodeMs"] else float("nan")
+            if i == 0:
+                first = "/".join("n/a" if t["firstFrame"] is None else f"{t['firstFrame']:.0f}" for t in (tm, td))
+                tail = f"{td['startMs']:>7.1f} {first:>14}"
+            else:
+                tail = ""
+            print(f"{r['name']:13} {level:>8} {faces:>9,} {a['unpackMs']:>8.1f} {a['decodeMs']:>8.1f} "
+                  f"{b['unpackMs']:>8.1f} {b['decodeMs']:>8.1f} {ratio:>6.1f}  {tail}")
 
 
 def main() -> None:
@@ -257,6 +251,7 @@ def main() -> None:
     parser.add_argument("--scans", default=",".join(SCANS))
     parser.add_argument("--depth", type=int, default=10, help="Poisson depth for point clouds")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=3, help="page loads per codec (timings are medians)")
     parser.add_argument("--json", type=Path, help="also write the results here")
     args = parser.parse_args()
     results = []
@@ -265,11 +260,12 @@ def main() -> None:
             print(f"skip {name}: {DATA / SCANS[name][0]} is absent", file=sys.stderr)
             continue
         print(f"{name} ...", file=sys.stderr, flush=True)
-        results.append(run_case(name, args.depth, args.threads))
+        results.append(run_case(name, args.depth, args.threads, args.repeats))
     print_tables(results)
     for r in results:
-        for message in r["timings"]["messages"]:
-            print(f"{r['name']}: browser said {message}", file=sys.stderr)
+        for codec, timings in r["timings"].items():
+            for message in timings["messages"]:
+                print(f"{r['name']} ({codec}): browser said {message}", file=sys.stderr)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
 

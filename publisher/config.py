@@ -290,11 +290,11 @@ class HtmlSettings(_Section):
     codec: Literal["meshopt", "draco", "auto"] = "meshopt"
     """Geometry compression of the page's levels: "meshopt" (KHR_meshopt_compression; its decoder is
     inside the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder,
-    about 85 KB), or "auto": whichever makes the smaller single file, decoder included. Draco's geometry is
-    about 40 % smaller, but it decodes 15-30 times slower (in headless Chromium, 100k faces: meshopt
-    3 ms, Draco 40-120 ms), so a 400k-face level misses the 50 ms decode target by far; meshopt pages
-    already stay under a quarter of the PLY. Choose "auto" or "draco" when the file size matters more
-    than opening speed (an e-mail budget)."""
+    about 85 KB), or "auto": whichever makes the smaller single file, decoder included. Default meshopt
+    because of opening speed: in headless Chromium a 400k-face level decodes in 15 ms with meshopt and
+    330 ms with Draco (the target is 50 ms), while Draco makes pages 8-35 % smaller on the shared scans
+    (column 2.72 -> 1.78 MB, 25 % -> 17 % of the PLY) and larger on small ones (the decoder). Choose
+    "auto" or "draco" when the file size matters more than opening speed (an e-mail budget)."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True

@@ -7,7 +7,10 @@ reader twin treat both codecs alike. Positions are the shared :class:`.geometry.
 handed to Draco as integers with quantisation origin 0 and range ``2**bits - 1``: Draco's quantiser then
 keeps every coordinate exactly, and segments still meet without cracks. Colours are uint8, UVs Draco's
 ``uv_bits``-bit quantised floats (so no ``KHR_texture_transform``), normals Draco's octahedral
-``normal_bits`` bits, or left out (``normal_bits=0``: the viewer computes them from the faces).
+``normal_bits`` bits, or left out (``normal_bits=0``: the viewer computes them from the faces). The page
+keeps them (8 bits, as the meshopt GLB): leaving them out saves 10-15 % of Draco's geometry (nefertiti
+164 -> 141 KB, bali mask 340 -> 304 KB gzip + base64) and no decode time, and normals recomputed per
+segment from its faces break at every UV seam and segment border.
 
 Accessors of Draco primitives have no bufferView (glTF 2.0 + KHR_draco_mesh_compression): their counts
 are what the decoder produces, so each encoded segment is decoded once here to read them (edgebreaker
