@@ -11,7 +11,6 @@ from hypothesis import given, settings, strategies as st
 from publisher.builders.html.escape import UNSAFE, base128_bytes, base128_text
 from publisher.resources import resource_dir
 
-from tests.builders.browser import ARGS, CHROMIUM, require_chromium
 
 HOSTILE = [
     b"", b"\x00", b"<", b"\r\n", bytes(range(256)), bytes(64), b"<" * 50, b"\x7f" * 33, b"\r" * 9,
@@ -40,24 +39,19 @@ def test_foreign_text_is_refused():
 
 
 @pytest.mark.browser
-def test_the_browser_reads_what_python_wrote(tmp_path):
+def test_the_browser_reads_what_python_wrote(tmp_path, browser):
     """The bytes survive the HTML parser (NUL, CR, "<", comments) and the boot script's decoder."""
-    require_chromium()
-    from playwright.sync_api import sync_playwright
-
     boot = (resource_dir("templates") / "html" / "boot.js").read_text(encoding="utf-8")
     blocks = "".join(f'<script type="application/octet-stream" id="b{i}">{base128_text(d)}</script>'
                      for i, d in enumerate(HOSTILE))
     page_path = tmp_path / "page.html"
     page_path.write_text(f'<!doctype html><meta charset="utf-8"><title>t</title>{blocks}'
                          f'<div id="hp-viewer" hidden></div><script>{boot}</script>', encoding="utf-8")
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
-        page = browser.new_page()
-        page.goto(page_path.as_uri())
-        got = page.evaluate("""(n) => Array.from({length: n}, (_, i) => Array.from(
-            window.heritageBase128(document.getElementById('b' + i).textContent),
-            (b) => b.toString(16).padStart(2, '0')).join(''))""", len(HOSTILE))
-        browser.close()
+    page = browser.new_page()
+    page.goto(page_path.as_uri())
+    got = page.evaluate("""(n) => Array.from({length: n}, (_, i) => Array.from(
+        window.heritageBase128(document.getElementById('b' + i).textContent),
+        (b) => b.toString(16).padStart(2, '0')).join(''))""", len(HOSTILE))
+    page.close()
     assert [hashlib.sha256(bytes.fromhex(h)).hexdigest() for h in got] == \
         [hashlib.sha256(d).hexdigest() for d in HOSTILE]
