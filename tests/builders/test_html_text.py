@@ -55,3 +55,18 @@ def test_the_browser_reads_what_python_wrote(tmp_path, browser):
     page.close()
     assert [hashlib.sha256(bytes.fromhex(h)).hexdigest() for h in got] == \
         [hashlib.sha256(d).hexdigest() for d in HOSTILE]
+
+
+def test_gzip_is_standard_deterministic_and_no_larger_than_zlib():
+    import gzip
+
+    import numpy as np
+
+    from publisher.builders.html.escape import gzip_bytes
+
+    rng = np.random.default_rng(3)
+    data = (rng.integers(0, 40, 200_000).cumsum() % 251).astype(np.uint8).tobytes()  # compressible
+    packed = gzip_bytes(data)
+    assert gzip.decompress(packed) == data and gzip_bytes(data) == packed
+    assert packed[4:8] == b"\0\0\0\0"  # no time stamp
+    assert len(packed) <= len(gzip.compress(data, compresslevel=9, mtime=0))

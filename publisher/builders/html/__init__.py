@@ -9,12 +9,11 @@ it in memory. The page makes no network request: a Content-Security-Policy forbi
 
 from __future__ import annotations
 
-import gzip
 
 from ...publication import Publication
 from .bundle import bundle_path, viewer_script
 from .draco import DracoDecoder, decoder_files
-from .escape import as_text, script_json
+from .escape import as_text, gzip_bytes, script_json
 from .models import choose_lods, encode_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
@@ -34,7 +33,7 @@ def model_script(payloads: list[Payload]) -> str:
 def draco_script(decoder: DracoDecoder, compress: bool) -> str:
     """``draco_decoder.js`` of the folder variant: Draco's wrapper (a classic script defining
     ``DracoDecoderModule``) and its wasm as base64 (of gzip when ``compress``) in ``window.HP_DRACO_WASM``."""
-    data = gzip.compress(decoder.wasm, compresslevel=9, mtime=0) if compress else decoder.wasm
+    data = gzip_bytes(decoder.wasm) if compress else decoder.wasm
     encoding = "gzip+base64" if compress else "base64"
     return (decoder.wrapper.rstrip() + "\n" + f"window.HP_DRACO_WASM = {{encoding: \"{encoding}\", "
             f"text: \"{as_text(data, 'base64')}\"}};\n")
@@ -42,7 +41,7 @@ def draco_script(decoder: DracoDecoder, compress: bool) -> str:
 
 def _page_bytes(data: bytes, compress: bool) -> int:
     """What ``data`` weighs in the single file: base-128 of gzip, or plain base64."""
-    packed = gzip.compress(data, compresslevel=9, mtime=0) if compress else data
+    packed = gzip_bytes(data) if compress else data
     return len(as_text(packed, "base128" if compress else "base64").encode("utf-8"))
 
 
@@ -56,7 +55,7 @@ def build_html(publication: Publication) -> dict[str, bytes]:
     decoder = decoder_files() if codec == "draco" else None
     inline, scripts = [], []  # base-128 in the single file's blocks; base64 in model.js's strings
     for lod, glb in zip(lods, glbs):
-        packed = gzip.compress(glb, compresslevel=9, mtime=0) if settings.compress_payload else glb
+        packed = gzip_bytes(glb) if settings.compress_payload else glb
         prefix = "gzip+" if settings.compress_payload else ""
         text = "base128" if settings.compress_payload else "base64"  # the boot script decodes base-128
         inline.append(Payload(lod.name, as_text(packed, text), prefix + text, len(glb)))

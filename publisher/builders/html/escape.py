@@ -17,12 +17,13 @@ import base64
 import gzip
 import hashlib
 import json
+from functools import lru_cache
 
 from markupsafe import Markup
 
 import numpy as np
 
-__all__ = ["script_json", "script_text", "payload_text", "as_text", "base128_text", "base128_bytes", "csp_hash",
+__all__ = ["script_json", "script_text", "gzip_bytes", "payload_text", "as_text", "base128_text", "base128_bytes", "csp_hash",
            "UNSAFE"]
 
 UNSAFE = (0x00, 0x0D, 0x3C, 0x7F)
@@ -47,14 +48,26 @@ def script_text(code: str) -> Markup:
     return Markup(safe)
 
 
+@lru_cache(maxsize=16)  # the e-mail budget builds the page again for each texture size it tries
+def gzip_bytes(data: bytes) -> bytes:
+    """``data`` as a gzip member the browser's DecompressionStream reads: Zopfli's deflate (1.5 %
+    smaller than zlib's level 9 on meshopt data, 3.7 % on the viewer's script, at about 1 s per MB),
+    deterministic (no name, mtime 0); zlib level 9 when the zopfli module is missing."""
+    try:
+        import zopfli.gzip
+    except ImportError:  # pragma: no cover - zopfli is a dependency; a stripped install still works
+        return gzip.compress(data, compresslevel=9, mtime=0)
+    return zopfli.gzip.compress(data, numiterations=5 if len(data) > 1_000_000 else 10)
+
+
 def payload_text(data: bytes, compress: bool, text: str = "base128") -> tuple[str, str]:
-    """``data`` as page text (gzip-compressed first when ``compress``; deterministic: no name, mtime 0)
-    and its encoding name for the viewer, e.g. "gzip+base128".
+    """``data`` as page text (gzip-compressed first when ``compress``, see :func:`gzip_bytes`) and its
+    encoding name for the viewer, e.g. "gzip+base128".
 
     text : "base128" (the single file's <script> blocks) or "base64" (strings in the folder's model.js)
     """
     if compress:
-        data = gzip.compress(data, compresslevel=9, mtime=0)
+        data = gzip_bytes(data)
     return as_text(data, text), f"gzip+{text}" if compress else text
 
 

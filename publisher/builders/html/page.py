@@ -101,6 +101,12 @@ def _segment_view(segment: Segment) -> dict:
             "links": [{"label": link.label, "href": link.href} for link in segment.links]}
 
 
+@lru_cache(maxsize=2)
+def _viewer_block(viewer: str) -> str:
+    """The viewer's code as gzip + base-128 text (Zopfli takes about a second: once per process)."""
+    return payload_text(viewer.encode("utf-8"), True)[0]
+
+
 def boot_script() -> str:
     """The single file's only inline script: unpacks the gzip + base-128 viewer and runs it."""
     return (resource_dir("templates") / "html" / "boot.js").read_text(encoding="utf-8")
@@ -144,7 +150,7 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "script_files": [] if single else scripts,
         "decoder_blocks": _decoder_blocks(decoder, packed) if single and decoder is not None else [],
         "inline_scripts": [Markup(code) for code in inline],
-        "viewer_block": Markup(payload_text(viewer.encode("utf-8"), True)[0]) if packed else "",
+        "viewer_block": Markup(_viewer_block(viewer)) if packed else "",
     }
     template = _environment(str(resource_dir("templates"))).get_template(TEMPLATE)
     return template.render(context)
