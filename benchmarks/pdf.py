@@ -14,7 +14,8 @@ scan's own surface (point clouds: screened Poisson at depth 8), cut into three s
   needs), embedded in the same document by the same engine;
 - ``vs ml``: our PDF divided by MeshLab's (target <= 0.7); the paper's open-source route reached 12 %
   of the PLY only by dropping colour and segments;
-- the cost table: our U3D's Flate bytes by part (positions, normals, colours, face indices, texture,
+- the cost table: our U3D's Flate bytes by part (positions, normals, colours, face indices of base
+  meshes; "progressive": positions and connectivity of progressive meshes, one coded stream; texture;
   the rest: node, resource and shader blocks);
 - build time per engine (native, latex with lualatex and with pdflatex), whole builder;
 - layout variants of the U3D stream, Flate bytes (see ``VARIANTS``).
@@ -52,6 +53,7 @@ from publisher.publication import Publication  # noqa: E402
 from publisher.report import DeviationRow  # noqa: E402
 from publisher.views import standard_views  # noqa: E402
 from u3d.build import mesh_records  # noqa: E402
+from u3d.records import BaseMesh, ProgressiveMesh  # noqa: E402
 from u3d.meshblocks import write_base_mesh  # noqa: E402
 import u3d  # noqa: E402
 
@@ -64,6 +66,7 @@ SCANS = [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply", "z"),
 
 VARIANTS = {
     "default": {},
+    "base mesh": {"mesh_encoding": "base"},
     "no split": {"split_models": False},
     "pieces 1024": {"piece_vertices": 1024},
     "pieces 16382": {"piece_vertices": 16382},
@@ -166,9 +169,20 @@ def publication_of(name: str, mesh: Mesh, up: str, pdf: dict) -> Publication:
 
 
 def cost_by_part(data: bytes, scene_models) -> dict[str, int]:
-    """Flate bytes of each part of our U3D: every category's bytes compressed together."""
-    parts: dict[str, list[bytes]] = {k: [] for k in ("positions", "normals", "colours", "indices", "texture")}
+    """Flate bytes of each part of our U3D: every category's bytes compressed together. A progressive
+    mesh interleaves positions and connectivity in one arithmetic-coded stream: its base mesh and
+    progressive blocks count as "progressive"."""
+    parts: dict[str, list[bytes]] = {k: [] for k in ("positions", "normals", "colours", "indices", "texture",
+                                                     "progressive")}
+    f = u3d.decode(data)
+    progressive = {name for name, mesh in f.meshes.items() if mesh.progressive}
+    offsets = [offset for _, offset in f.blocks] + [len(data)]
+    for (record, start), end in zip(f.blocks, offsets[1:]):
+        if isinstance(record, (BaseMesh, ProgressiveMesh)) and record.name in progressive:
+            parts["progressive"].append(data[start:end])
     for model in scene_models:
+        if model.name in progressive:
+            continue
         _, base = mesh_records(model)
         block = write_base_mesh(base, False)
         head = 4 + len(base.name.encode()) + 4 + 24
@@ -178,7 +192,6 @@ def cost_by_part(data: bytes, scene_models) -> dict[str, int]:
         parts["colours"].append(base.diffuse.tobytes())
         parts["texture"].append(base.texcoords.tobytes())  # texture coordinates, with the image below
         parts["indices"].append(block[head + floats:])
-    f = u3d.decode(data)
     parts["texture"] += [img for t in f.textures.values() for img in t.images]
     out = {k: len(zlib.compress(b"".join(v), 6)) if any(v) else 0 for k, v in parts.items()}
     out["other"] = max(len(zlib.compress(data, 6)) - sum(out.values()), 0)
@@ -266,7 +279,7 @@ def main() -> None:
         print(f"{name:16} {m:7d} {n:7d} {colour:>7} | {kb(ply)} | {kb(ours)} {r(ours)} {kb(ours_u3d)} {r(ours_u3d)} | "
               f"{kb(ml_pdf)} {r(ml_pdf)} {kb(ml_u3d)} | {vs}")
     print("\nour U3D by part (Flate kB; share of the stream):")
-    keys = ("positions", "normals", "colours", "indices", "texture", "other")
+    keys = ("positions", "normals", "colours", "indices", "progressive", "texture", "other")
     print(f"{'scan':16} " + " ".join(f"{k:>15}" for k in keys))
     for name, c in costs:
         total = sum(c.values()) or 1
@@ -277,7 +290,7 @@ def main() -> None:
         print(f"{name:16} {t:8.2f} " + " ".join(f"{tex[p]:9.2f}" for p in programs))
     if variants:
         labels = list(dict.fromkeys(k for _, s in variants for k in s))
-        print("\nU3D stream, Flate kB, by layout (default: no normals, 2^-17 diagonal grid, 6-bit colour, "
+        print("\nU3D stream, Flate kB, by layout (default: progressive where possible, no normals, 2^-14 diagonal grid, 6-bit colour, "
               "sub-models of <= 4096 vertices):")
         print(f"{'scan':16} " + " ".join(f"{k:>13}" for k in labels))
         for name, s in variants:

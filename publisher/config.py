@@ -330,8 +330,11 @@ class PdfSettings(_Section):
     (with the file's crease parameters) and normals cost about a third of the stream."""
     position_step: float | Literal["auto", "off"] = "auto"
     """Snap positions to a grid of this step (scan units), rounded down to a power of two so the
-    values stay exact in F32 and compress well. "auto": 1/2^17 of the bounding-box diagonal (about
-    20 micrometres on a 3 m column, far below scan noise); "off": keep the float32 positions."""
+    values stay exact in F32 and compress well; progressive meshes are coded on this grid. "auto":
+    1/2^14 of the bounding-box diagonal rounded down (at most 0.18 mm on a 3 m column, 0.04 mm on a
+    65 cm bust): three to six times finer than MeshLab's U3D export (its quality 500 is about
+    1/2^12.7 of the diagonal) and under 1/40 of the median edge of the shared scans; "off": keep the
+    float32 positions (base meshes only)."""
     colour_bits: int = Field(6, ge=1, le=8)
     """Bits kept per colour channel of vertex colours (6: 64 levels, invisible on scan colour; 8:
     exact); fewer bits mean a smaller palette, so shorter colour indices."""

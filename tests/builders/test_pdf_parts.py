@@ -99,7 +99,7 @@ def test_colour_quantisation_keeps_the_range():
 def test_position_step_is_a_power_of_two():
     mesh = column_mesh()
     step = position_step(mesh, PdfSettings())
-    assert step <= mesh.diagonal() / 2**17 and np.log2(step) == int(np.log2(step))
+    assert mesh.diagonal() / 2**15 < step <= mesh.diagonal() / 2**14 and np.log2(step) == int(np.log2(step))
     assert position_step(mesh, PdfSettings(position_step="off")) is None
     assert position_step(mesh, PdfSettings(position_step=0.001)) == 2.0**-10
 

@@ -33,6 +33,8 @@ __all__ = ["Part", "Model3D", "build_model3d", "choose_lod", "position_step", "q
 
 _NODE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]*$")
 SHADER, MATERIAL, TEXTURE = "surface", "surface-material", "surface-texture"
+AUTO_GRID_BITS = 14
+"""position_step = "auto": the grid step is the diagonal / 2**14, rounded down to a power of two."""
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ def position_step(mesh: Mesh, settings: PdfSettings) -> float | None:
     if settings.position_step == "off":
         return None
     if settings.position_step == "auto":
-        return power_of_two_step(max(mesh.diagonal(), 1e-30) / 2**17)
+        return power_of_two_step(max(mesh.diagonal(), 1e-30) / 2**AUTO_GRID_BITS)
     return power_of_two_step(float(settings.position_step))
 
 
