@@ -5,9 +5,9 @@ Layout choices made here, all within the standard:
 - per-vertex normals index like positions; per-vertex colours are de-duplicated and sorted (a
   scan with few distinct colours then codes each colour index in a small static context);
 - per-corner UVs are de-duplicated (and sorted) into the texture coordinate array;
-- with a :class:`u3d.progressive.Progressive` option, a mesh without normals, colours and UVs is
-  written as a small base mesh plus one progressive continuation (clause 9.6.1.3); any other
-  mesh as a base mesh.
+- with a :class:`u3d.progressive.Progressive` option, a mesh without normals and UVs (with or
+  without per-vertex colours) is written as a small base mesh plus one progressive continuation
+  (clause 9.6.1.3); any other mesh as a base mesh.
 """
 
 from __future__ import annotations
@@ -93,10 +93,10 @@ def mesh_records(model: Model) -> tuple[MeshDeclaration, BaseMesh]:
 
 
 def writes_progressively(model: Model) -> bool:
-    """Whether a model's mesh has only the content the progressive writer codes: positions and
-    faces (no normals, colours or texture coordinates)."""
+    """Whether a model's mesh has only the content the progressive writer codes: positions,
+    faces and per-vertex colours (no normals, no texture coordinates)."""
     m = model.mesh
-    return m.normals is None and m.colors is None and m.uvs is None and m.n_positions > 0
+    return m.normals is None and m.uvs is None and m.n_positions > 0
 
 
 def progressive_mesh_records(model: Model, step: float) -> tuple[MeshDeclaration, BaseMesh, ProgressiveMesh | None]:
@@ -106,22 +106,26 @@ def progressive_mesh_records(model: Model, step: float) -> tuple[MeshDeclaration
     positions = np.ascontiguousarray(mesh.positions, dtype=np.float32)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     n, m = len(positions), len(faces)
+    colors = None if mesh.colors is None else np.asarray(mesh.colors, dtype=np.uint8)
     try:
-        enc = prog.encode_updates(positions, faces, step)
+        enc = prog.encode_updates(positions, faces, step, colors)
     except prog.PositionStepError as e:
         raise SceneError(model.name, "mesh.positions", f"cannot be coded at position_step {step:g}: {e}") from None
     nb, nbf = len(enc.base_positions), len(enc.base_faces)
+    coloured = colors is not None
     declaration = MeshDeclaration(
         name=model.name, chain_index=0, attributes=MeshAttr.EXCLUDE_NORMALS, face_count=m, position_count=n,
-        normal_count=0, diffuse_count=0, specular_count=0, texcoord_count=0,
-        shadings=(ShadingDescription(0, (), 0),), min_resolution=nb, max_resolution=n, position_iq=float(step),
+        normal_count=0, diffuse_count=n if coloured else 0, specular_count=0, texcoord_count=0,
+        shadings=(ShadingDescription(ShadingAttr.DIFFUSE if coloured else 0, (), 0),), min_resolution=nb,
+        max_resolution=n, position_iq=float(step), diffuse_iq=prog.COLOR_STEP,
     )
     absent = np.full((nbf, 3), -1, dtype=np.int64)
     base = BaseMesh(
         name=model.name, chain_index=0, positions=enc.base_positions, normals=np.zeros((0, 3), np.float32),
-        diffuse=np.zeros((0, 4), np.float32), specular=np.zeros((0, 4), np.float32),
+        diffuse=enc.base_colors if coloured else np.zeros((0, 4), np.float32), specular=np.zeros((0, 4), np.float32),
         texcoords=np.zeros((0, 4), np.float32), shading=np.zeros(nbf, np.int64), corner_positions=enc.base_faces,
-        corner_normals=np.zeros((nbf, 0), np.int64), corner_diffuse=absent, corner_specular=absent,
+        corner_normals=np.zeros((nbf, 0), np.int64), corner_diffuse=enc.base_faces if coloured else absent,
+        corner_specular=absent,
         corner_texcoords=np.zeros((nbf, 0, 3), np.int64),
     )
     updates = ProgressiveMesh(model.name, 0, nb, n, enc.updates) if n > nb else None

@@ -46,6 +46,24 @@ CTX_SHADING = 65
 CTX_NEW_DIFFUSE = 99
 CTX_NEW_SPECULAR = 101
 CTX_NEW_TEXCOORDS = 123
+CTX_DIFFUSE_SIGNS = 100
+CTX_COLOR_R = 60  # .. 63, the four channels in the decoder's memory order (see _MEMORY)
+CTX_KEEP_CHANGE = 104
+CTX_CHANGE_TYPE = 105
+CTX_CHANGE_NEW = 106
+CTX_CHANGE_LOCAL = 107
+CTX_CHANGE_GLOBAL = 108
+CTX_COLOR_DUP = 56
+CTX_COLOR_TYPE = 55
+CTX_COLOR_LOCAL = 119
+CTX_COLOR_GLOBAL = 120
+CHANGE, KEEP = 1, 2
+INDEX_NEW, INDEX_LOCAL, INDEX_GLOBAL = 1, 2, 3
+DUP_SPLIT, DUP_UPDATE, DUP_THIRD = 1, 2, 4
+# The reference decoder keeps a colour as B, G, R, A in memory and codes the progressive colour
+# differences channel by channel in that order (the base mesh stores R, G, B, A): memory channel
+# c is RGBA channel _MEMORY[c].
+_MEMORY = np.array([2, 1, 0, 3], np.int64)
 
 LEFT, RIGHT = 1, 2  # orientation: (split, new, third) or (new, split, third)
 LOCAL, GLOBAL = 1, 2  # third position index: in the local position set, or any position
@@ -53,7 +71,9 @@ STAY, MOVE = 0, 1
 PREDICT_NONE, PREDICT_MOVE, PREDICT_STAY, PREDICT_MOVE2, PREDICT_STAY2 = 0, 1, 2, 3, 4
 
 _ADAPTIVE = (CTX_NEW_FACES, CTX_ORIENTATION, CTX_THIRD_TYPE, CTX_LOCAL_THIRD, 15, 16, 17, 18, 19,
-             CTX_POS_SIGNS, 21, 22, 23, CTX_SHADING, CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS)
+             CTX_POS_SIGNS, 21, 22, 23, CTX_SHADING, CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS,
+             CTX_DIFFUSE_SIGNS, 60, 61, 62, 63, CTX_KEEP_CHANGE, CTX_CHANGE_TYPE, CTX_CHANGE_NEW, CTX_CHANGE_LOCAL,
+             CTX_CHANGE_GLOBAL, CTX_COLOR_DUP, CTX_COLOR_TYPE, CTX_COLOR_LOCAL, CTX_COLOR_GLOBAL)
 SLOT = np.zeros(128, dtype=np.int64)  # context -> row of the histogram array (0: static/plain)
 for _i, _c in enumerate(_ADAPTIVE):
     SLOT[_c] = _i + 1
@@ -311,7 +331,8 @@ def _collapse(nb, parent, fo, degenerate):  # pragma: no cover - compiled
     return death, third, left, cur
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit("Tuple((UniTuple(int64, 4), int64))(boolean, uint8[::1], UniTuple(int64, 4), int32[:, ::1], int64, int64, int64)",
+            cache=True, nogil=True)
 def _code(enc, buf, s, hists, context, value, nbytes):  # pragma: no cover - compiled
     """Write value (enc) or read one; returns (state, value), value -1 when corrupt."""
     h = hists[SLOT[context]] if context < 128 else hists[0]
@@ -340,8 +361,9 @@ def _set_insert_desc(arr, size, v):  # pragma: no cover - compiled
 @_jit
 def _updates(enc, buf, s, hists, start, end, iq,
              dpos, dface, dorig, nfaces, head, pool_val, pool_next, free,
+             colored, ciq, dcol, dfc, ncol,
              # encoding only (empty arrays when decoding):
-             positions, parent, new_ptr, new_faces, fo, third_of, left_of, tin, tout):  # pragma: no cover
+             positions, parent, new_ptr, new_faces, fo, third_of, left_of, tin, tout, colors):  # pragma: no cover
     """Code the resolution updates start .. end - 1 (one block), both ways.
 
     State, shared by consecutive blocks: dpos (n, 3) float32 decoded positions; dface (M, 3)
@@ -350,7 +372,12 @@ def _updates(enc, buf, s, hists, start, end, iq,
     linked list of pool_val / pool_next in decreasing face order; free[0] the free-list head,
     free[1] the next unused node.
 
-    Encoding: positions (n, 3) float32 renumbered; parent (n,); new faces of update k are
+    Colours (colored: the one shading has per-vertex diffuse colours): ciq the diffuse inverse
+    quantisation; dcol (C, 4) float32 the decoded colours in the decoder's memory order B, G, R, A,
+    ncol[0] of them; dfc (M, 3) int64 the colour index at each decoded corner. Encoding, vertex v
+    gets colour v (the base vertices' from the base mesh, every update adds one).
+
+    Encoding: positions (n, 3) float32 renumbered; colors (n, 4) uint8 RGBA renumbered; parent (n,); new faces of update k are
     new_faces[new_ptr[k]:new_ptr[k + 1]] (original ids) with third_of / left_of; fo (m, 3) the
     faces renumbered; tin / tout the ancestor test. Returns (state, code, k): code OK, or an
     error code (NO_ROOM: grow buf and start again) at update k.
@@ -366,6 +393,14 @@ def _updates(enc, buf, s, hists, start, end, iq,
     stayset = np.full(n, -1, np.int64)
     moved = np.zeros(0, np.int64)
     mags = np.zeros(3, np.int64)
+    scol = np.empty(64, np.int64)
+    tcol = np.empty(64, np.int64)
+    cpred = np.zeros(4, np.float32)
+    cm = np.zeros(4, np.int64)
+    pend = np.zeros(64, np.int64)
+    prev_s = 0
+    prev_u = 0
+    prev_t = 0
     nbuf = buf.shape[0]
     for k in range(start, end):
         if (s[3] >> 3) + 64 > nbuf:
@@ -397,8 +432,60 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 v = dface[f, c]
                 if v != sp:
                     nc = _set_insert_desc(cset, nc, v)
-        # 2. new diffuse colour, specular colour and texture coordinate counts
-        for ctx in (CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS):
+        # the colours at the split position (decreasing colour index)
+        nsc = 0
+        if colored:
+            if scol.shape[0] < nb_ + 1:
+                scol = np.empty(2 * nb_ + 8, np.int64)
+            for i in range(nb_):
+                f = bset[i]
+                for c in range(3):
+                    if dface[f, c] == sp:
+                        nsc = _set_insert_desc(scol, nsc, dfc[f, c])
+                        break
+        # 2. new diffuse colours: differences from the mean of the split position's colours
+        n_old_col = ncol[0]
+        s, ndc = _code(enc, buf, s, hists, CTX_NEW_DIFFUSE, 1 if colored else 0, 2)
+        if ndc < 0 or (ndc > 0 and not colored):
+            return s, (BAD_VALUE if ndc < 0 else UNSUPPORTED), k
+        if n_old_col + ndc > dcol.shape[0]:
+            return s, TOO_MANY_FACES, k
+        if ndc > 0:
+            for c in range(4):
+                acc = np.float32(0.0)
+                for i in range(nsc):
+                    acc = acc + dcol[scol[i], c]
+                cpred[c] = acc / np.float32(nsc) if nsc > 0 else np.float32(0.0)
+            for j in range(ndc):
+                csigns = 0
+                if enc:
+                    for c in range(4):
+                        wantc = np.int64(colors[k, _MEMORY[c]])
+                        jq = np.rint((np.float64(wantc) / 255.0 - np.float64(cpred[c])) / np.float64(ciq))
+                        best = jq
+                        for dj in (0.0, -1.0, 1.0):
+                            r = np.float32(ciq) * np.float32(abs(jq + dj))
+                            if jq + dj < 0:
+                                r = -r
+                            if np.rint(np.float64(r + cpred[c]) * 255.0) == wantc:
+                                best = jq + dj
+                                break
+                        cm[c] = np.int64(abs(best))
+                        if best < 0:
+                            csigns |= 1 << c
+                s, csigns = _code(enc, buf, s, hists, CTX_DIFFUSE_SIGNS, csigns, 1)
+                if csigns < 0:
+                    return s, BAD_VALUE, k
+                for c in range(4):
+                    s, cm[c] = _code(enc, buf, s, hists, CTX_COLOR_R + c, cm[c], 4)
+                    if cm[c] < 0:
+                        return s, BAD_VALUE, k
+                    r = np.float32(ciq) * np.float32(cm[c])
+                    if csigns & (1 << c):
+                        r = -r
+                    dcol[n_old_col + j, c] = r + cpred[c]
+        # specular colours and texture coordinates: none
+        for ctx in (CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS):
             s, cnt = _code(enc, buf, s, hists, ctx, 0, 2)
             if cnt != 0:
                 return s, UNSUPPORTED, k
@@ -479,6 +566,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
         # 4. stay or move, for each face at the split position, in decreasing order
         if moved.shape[0] < nb_:
             moved = np.empty(2 * nb_, np.int64)
+            pend = np.empty(2 * nb_, np.int64)
         n_moved = 0
         for i in range(nb_):
             f = bset[i]
@@ -530,6 +618,102 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 stayset[x1] = k
                 stayset[x2] = k
                 stayset[sp] = -2
+        if colored:
+            # moved faces: keep their colour at the split corner or change it (to the new colour)
+            for i in range(n_moved):
+                f = moved[i]
+                corner = 0 if dface[f, 0] == sp else (1 if dface[f, 1] == sp else 2)
+                kc = CHANGE
+                s, kc = _code(enc, buf, s, hists, CTX_KEEP_CHANGE, kc, 1)
+                if kc == KEEP:
+                    pend[i] = dfc[f, corner]
+                    continue
+                if kc != CHANGE:
+                    return s, BAD_VALUE, k
+                s, kind = _code(enc, buf, s, hists, CTX_CHANGE_TYPE, INDEX_NEW, 1)
+                if kind == INDEX_NEW:
+                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_NEW, 0, 4)
+                    v = v + n_old_col if v >= 0 else -1
+                elif kind == INDEX_LOCAL:
+                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_LOCAL, 0, 4)
+                    v = scol[v] if 0 <= v < nsc else -1
+                elif kind == INDEX_GLOBAL:
+                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_GLOBAL, 0, 4)
+                else:
+                    v = -1
+                if v < 0 or v >= n_old_col + ndc:
+                    return s, BAD_VALUE, k
+                pend[i] = v
+            # new faces: the colours at their split, new and third corners
+            for j in range(n_new):
+                fi = f0 + j
+                is_left = dface[fi, 0] == sp and dface[fi, 1] == k
+                t = dface[fi, 2]
+                nt = 0
+                if tcol.shape[0] < 8:
+                    tcol = np.empty(8, np.int64)
+                e = head[t]
+                while e != -1:
+                    f = pool_val[e]
+                    for c in range(3):
+                        if dface[f, c] == t:
+                            if nt == tcol.shape[0]:
+                                grown = np.empty(2 * nt, np.int64)
+                                grown[:nt] = tcol
+                                tcol = grown
+                            nt = _set_insert_desc(tcol, nt, dfc[f, c])
+                            break
+                    e = pool_next[e]
+                want_s, want_u, want_t = sp, k, t  # colour v is vertex v's
+                dup = 0
+                if enc:
+                    dup = (DUP_SPLIT if want_s == prev_s else 0) | (DUP_UPDATE if want_u == prev_u else 0) | (
+                        DUP_THIRD if want_t == prev_t else 0)
+                s, dup = _code(enc, buf, s, hists, CTX_COLOR_DUP, dup, 1)
+                if dup < 0 or dup > 7:
+                    return s, BAD_VALUE, k
+                got = np.empty(3, np.int64)
+                for which in range(3):
+                    bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
+                    prev = prev_s if which == 0 else (prev_u if which == 1 else prev_t)
+                    if dup & bit:
+                        got[which] = prev
+                        continue
+                    want = want_s if which == 0 else (want_u if which == 1 else want_t)
+                    arr = tcol if which == 2 else scol
+                    size = nt if which == 2 else nsc
+                    kind = INDEX_GLOBAL
+                    local = 0
+                    if enc:
+                        for i in range(size):
+                            if arr[i] == want:
+                                kind = INDEX_LOCAL
+                                local = i
+                                break
+                    s, kind = _code(enc, buf, s, hists, CTX_COLOR_TYPE, kind, 1)
+                    if kind == INDEX_LOCAL:
+                        s, local = _code(enc, buf, s, hists, CTX_COLOR_LOCAL, local, 4)
+                        if local < 0 or local >= size:
+                            return s, BAD_VALUE, k
+                        got[which] = arr[local]
+                    elif kind == INDEX_GLOBAL:
+                        s, v = _code(enc, buf, s, hists, CTX_COLOR_GLOBAL, want, 4)
+                        if v < 0 or v >= n_old_col + ndc:
+                            return s, BAD_VALUE, k
+                        got[which] = v
+                    else:
+                        return s, BAD_VALUE, k
+                if is_left:
+                    dfc[fi, 0], dfc[fi, 1] = got[0], got[1]
+                else:
+                    dfc[fi, 0], dfc[fi, 1] = got[1], got[0]
+                dfc[fi, 2] = got[2]
+                prev_s, prev_u, prev_t = got[0], got[1], got[2]
+            for i in range(n_moved):
+                f = moved[i]
+                corner = 0 if dface[f, 0] == sp else (1 if dface[f, 1] == sp else 2)
+                dfc[f, corner] = pend[i]
+            ncol[0] = n_old_col + ndc
         # moved faces: their split corner becomes the new position; they leave the split's set
         # and form the new position's set (decreasing, as moved is)
         if n_moved:
@@ -637,8 +821,18 @@ class _State:
     """The decoder state carried from one progressive block to the next (see :func:`_updates`)."""
 
     def __init__(self, n: int, m: int, base_positions: np.ndarray, base_faces: np.ndarray,
-                 base_orig: np.ndarray | None = None) -> None:
+                 base_orig: np.ndarray | None = None, n_colors: int = 0, base_colors: np.ndarray | None = None,
+                 base_color_faces: np.ndarray | None = None) -> None:
         nb, nbf = len(base_positions), len(base_faces)
+        self.colored = base_colors is not None
+        self.dcol = np.zeros((n_colors if self.colored else 0, 4), np.float32)
+        self.dfc = np.full((max(m, nbf) if self.colored else 0, 3), -1, np.int64)
+        self.ncol = np.zeros(1, np.int64)
+        if self.colored:
+            # the base mesh's R, G, B, A in the decoder's memory order
+            self.dcol[: len(base_colors)] = np.asarray(base_colors, np.float32)[:, _MEMORY]
+            self.dfc[:nbf] = base_color_faces
+            self.ncol[0] = len(base_colors)
         self.dpos = np.zeros((n, 3), np.float32)
         self.dpos[:nb] = base_positions
         self.dface = np.full((max(m, nbf), 3), -1, np.int64)
@@ -658,15 +852,18 @@ _E = np.zeros(0, np.int64)
 _E2 = np.zeros((0, 3), np.int64)
 _EB = np.zeros(0, np.bool_)
 _EF = np.zeros((0, 3), np.float32)
+_EC = np.zeros((0, 4), np.uint8)
 
 
 @dataclass(frozen=True, eq=False)
 class EncodedMesh:
     """One mesh, progressively: the base mesh, the coded updates, what a decoder rebuilds.
 
-    base_positions (nb, 3) float32, base_faces (f, 3) int64: the base mesh;
+    base_positions (nb, 3) float32, base_faces (f, 3) int64: the base mesh; base_colors (nb, 4)
+    float32 RGBA in 0..1 (vertex i has colour i) or None;
     updates : the coded resolution updates nb .. n - 1 (flushed), for one continuation block;
-    positions (n, 3) float32 and faces (m, 3) int64: the decoded mesh, in decoder order;
+    positions (n, 3) float32 and faces (m, 3) int64: the decoded mesh, in decoder order; colors
+    (n, 4) float32 RGBA decoded (vertex i's colour is i), or None;
     order (n,) int64: decoded vertex i is the given vertex order[i].
     """
 
@@ -676,10 +873,17 @@ class EncodedMesh:
     positions: np.ndarray
     faces: np.ndarray
     order: np.ndarray
+    base_colors: np.ndarray | None = None
+    colors: np.ndarray | None = None
 
 
-def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float) -> EncodedMesh:
-    """Encode a mesh progressively: positions (n, 3) float32, faces (m, 3) int64, step > 0.
+COLOR_STEP = 1.0 / 255.0  # the diffuse inverse quantisation: 8-bit colours are decoded exactly
+
+
+def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
+                   colors: np.ndarray | None = None) -> EncodedMesh:
+    """Encode a mesh progressively: positions (n, 3) float32, faces (m, 3) int64, step > 0,
+    colors (n, 4) uint8 RGBA per vertex or None (quantised at :data:`COLOR_STEP`).
 
     Raises PositionStepError when a position difference is 2^31 steps or more.
     """
@@ -703,14 +907,18 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float) -> Enc
     created = created[np.argsort(death[created], kind="stable")]
     new_ptr = np.zeros(n + 1, np.int64)
     new_ptr[1:] = np.cumsum(np.bincount(death[created], minlength=n))
-    capacity = coder.capacity_bytes(12 * n + 6 * m + 64)
+    col = None if colors is None else np.ascontiguousarray(np.asarray(colors, np.uint8)[co.order])
+    base_colors = None if col is None else col[:nb].astype(np.float32) / np.float32(255.0)
+    capacity = coder.capacity_bytes((12 if col is None else 40) * n + 6 * m + 64)
     while True:
-        st = _State(n, m, p[:nb], base_faces, base_orig)
+        st = _State(n, m, p[:nb], base_faces, base_orig, n, base_colors, base_faces)
         buf = np.zeros(capacity, np.uint8)
         hists = coder.new_histograms(N_SLOTS)
         s, code, k = _updates(True, buf, coder.INITIAL, hists, nb, n, float(step), st.dpos, st.dface, st.dorig,
                               st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
-                              p, co.parent, new_ptr, created, fo, third, left, co.tin, co.tout)
+                              st.colored, COLOR_STEP, st.dcol, st.dfc, st.ncol,
+                              p, co.parent, new_ptr, created, fo, third, left, co.tin, co.tout,
+                              col if col is not None else _EC)
         if code == NO_ROOM:
             capacity *= 2
             continue
@@ -719,18 +927,23 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float) -> Enc
         break
     _, size = coder.flush(buf, s, n > nb)
     return EncodedMesh(p[:nb].copy(), base_faces, buf[:size].tobytes(), st.dpos, st.dface[: st.nfaces[0]].copy(),
-                       co.order)
+                       co.order, base_colors, st.dcol[:, _MEMORY] if st.colored else None)
 
 
 def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base_faces: np.ndarray,
-                   blocks: list[tuple[int, int, bytes]]) -> tuple[np.ndarray, np.ndarray, int]:
+                   blocks: list[tuple[int, int, bytes]], *, n_colors: int = 0, color_step: float = COLOR_STEP,
+                   base_colors: np.ndarray | None = None, base_color_faces: np.ndarray | None = None) -> tuple:
     """Rebuild a mesh from its base and its progressive blocks [(start, end, coded updates)].
 
     n, m : the declaration's position and face counts; step its position inverse quantisation.
-    Returns (positions (r, 3) float32, faces
-    (f, 3) int64, r) at the resolution r the blocks reach. Raises ValueError naming the update.
+    With base_colors (c, 4) RGBA float32 and base_color_faces (f, 3) int64 (the one shading has
+    per-vertex diffuse colours; n_colors the declared diffuse count, color_step its inverse
+    quantisation), colours are read too. Returns (positions (r, 3) float32, faces (f, 3) int64,
+    r, colours (c', 4) float32 RGBA or None, colour faces (f, 3) int64 or None) at the resolution
+    r the blocks reach. Raises ValueError naming the update.
     """
-    st = _State(n, m, np.asarray(base_positions, np.float32), np.asarray(base_faces, np.int64))
+    st = _State(n, m, np.asarray(base_positions, np.float32), np.asarray(base_faces, np.int64), None,
+                n_colors, base_colors, base_color_faces)
     res = len(base_positions)
     for start, end, data in blocks:
         if start != res or end < start or end > n:
@@ -739,8 +952,13 @@ def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base
         hists = coder.new_histograms(N_SLOTS)
         s, code, k = _updates(False, buf, coder.INITIAL, hists, start, end, float(step), st.dpos, st.dface, st.dorig,
                               st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
-                              _EF, _E, _E, _E, _E2, _E, _EB, _E, _E)
+                              st.colored, float(color_step), st.dcol, st.dfc, st.ncol,
+                              _EF, _E, _E, _E, _E2, _E, _EB, _E, _E, _EC)
         if code != OK or (s[3] >> 3) > len(data) + 8:
             raise ValueError(f"update {k}: {_MESSAGES.get(code if code != OK else PAST_END, code)}")
         res = end
-    return st.dpos[:res].copy(), st.dface[: st.nfaces[0]].copy(), res
+    nf = st.nfaces[0]
+    if not st.colored:
+        return st.dpos[:res].copy(), st.dface[:nf].copy(), res, None, None
+    return (st.dpos[:res].copy(), st.dface[:nf].copy(), res, st.dcol[: st.ncol[0]][:, _MEMORY].copy(),
+            st.dfc[:nf].copy())

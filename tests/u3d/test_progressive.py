@@ -77,7 +77,7 @@ def test_positions_within_half_a_step(mesh, step):
     rng = np.random.default_rng(len(mesh.faces))
     positions = (np.asarray(mesh.positions, np.float64) + rng.uniform(-1, 1, (mesh.n_positions, 3))).astype(np.float32)
     enc = prog.encode_updates(positions, mesh.faces, step)
-    got, faces, r = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
+    got, faces, r, _, _ = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
                                         [(len(enc.base_positions), len(positions), enc.updates)])
     assert r == len(positions) and np.array_equal(got, enc.positions) and np.array_equal(faces, enc.faces)
     tolerance = np.float32(step) / 2 + 4 * np.spacing(np.abs(positions).max() + 2 * step, dtype=np.float32)
@@ -141,7 +141,7 @@ def test_explicit_triangle_stream():
     assert got.faces.tolist() == [[2, 0, 1]]
 
 
-def test_meshes_with_colours_normals_or_uvs_fall_back_to_the_base_mesh():
+def test_meshes_with_normals_or_uvs_fall_back_to_the_base_mesh():
     plain = grid_mesh(3, normals=False, colors=False)
     coloured = grid_mesh(3, normals=False, colors=True, seed=2)
     with_normals = grid_mesh(3, normals=True, colors=False)
@@ -150,13 +150,45 @@ def test_meshes_with_colours_normals_or_uvs_fall_back_to_the_base_mesh():
     sc = u3d.Scene(sc.nodes[:2] + (u3d.Model("part1", coloured, "vc", parent="obj"),) + sc.nodes[3:],
                    sc.shaders + (u3d.Shader("vc", "m", vertex_colors=True),), sc.materials)
     data = u3d.encode(sc, progressive=u3d.Progressive(STEP))
-    assert [u.name for u in blocks_of(data, ProgressiveMesh)] == ["part0"]
+    assert [u.name for u in blocks_of(data, ProgressiveMesh)] == ["part0", "part1"]
     f = u3d.decode(data)
-    got = f.mesh_of("part1")
-    assert got.progressive == () and np.array_equal(got.colors, coloured.colors)
     assert np.array_equal(f.mesh_of("part2").normals, with_normals.normals)
     assert np.array_equal(f.mesh_of("part3").uvs, textured.uvs)
-    assert len(f.mesh_of("part0").progressive) == 1
+    assert f.mesh_of("part2").progressive == () and f.mesh_of("part3").progressive == ()
+
+
+def colour_by_position(positions, faces, colors, step):
+    """(grid position, RGBA) of every vertex a face uses (an unused vertex shows no colour)."""
+    used = np.unique(np.asarray(faces))
+    q = np.rint(np.asarray(positions, np.float64)[used] / step).astype(np.int64)
+    return sorted(zip(map(tuple, q), map(tuple, np.asarray(colors)[used].tolist())))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(small_mesh(), min_size=1, max_size=2), st.integers(0, 2**32 - 1))
+def test_colours_round_trip(meshes, seed):
+    rng = np.random.default_rng(seed)
+    meshes = [u3d.Mesh(m.positions, m.faces, None, rng.integers(0, 256, (m.n_positions, 4), dtype=np.uint8))
+              for m in meshes]
+    data = u3d.encode(scene_of(*meshes, colors=True), progressive=u3d.Progressive(STEP))
+    f = u3d.decode(data)
+    for i, mesh in enumerate(meshes):
+        got = f.mesh_of(f"part{i}")
+        assert got.declaration.diffuse_count == mesh.n_positions
+        assert corner_triples(got.positions, got.faces, STEP) == corner_triples(mesh.positions, mesh.faces, STEP)
+        assert got.colors is not None  # every corner of a position has that position's colour
+        assert (colour_by_position(got.positions, got.faces, got.colors, STEP)
+                == colour_by_position(mesh.positions, mesh.faces, mesh.colors, STEP))
+
+
+def test_coloured_grid_colours_are_exact_per_vertex():
+    mesh = grid_mesh(15, normals=False, colors=True, seed=7)
+    enc = prog.encode_updates(mesh.positions, mesh.faces, 0.01, mesh.colors)
+    assert np.array_equal(np.rint(enc.colors * 255).astype(np.uint8), mesh.colors[enc.order])
+    data = u3d.encode(scene_of(mesh, colors=True), progressive=u3d.Progressive(0.01))
+    got = u3d.decode(data).mesh_of("part0")
+    assert np.array_equal(got.colors, mesh.colors[enc.order])
+    assert np.abs(got.positions - mesh.positions[enc.order]).max() <= 0.005 + 1e-6
 
 
 def test_no_compression_profile_writes_base_meshes():
