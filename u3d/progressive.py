@@ -16,9 +16,12 @@ count in it, decreasing), and the stay/move predictions made from the faces alre
 kernel (:func:`_updates`) therefore runs both ways: encoding, it keeps the same state a decoder
 keeps and writes what the original mesh asks for; decoding, it reads those values instead.
 
-Content: positions and faces, normals excluded (mesh attribute bit 0), one shading without
-colours or texture layers. Models with other content are written as a base mesh
-(:mod:`u3d.build` falls back).
+Content: positions, faces and optional per-vertex diffuse colours (8-bit, decoded exactly at the
+colour step 1/255), normals excluded (mesh attribute bit 0), one shading without texture layers.
+Each update adds one colour, its vertex's, as a difference from the split position's colour; the
+reference decoder keeps colours as B, G, R, A in memory and codes those differences in that
+channel order, so this module does too. Models with normals or texture coordinates are written
+as a base mesh (:mod:`u3d.build` falls back).
 """
 
 from __future__ import annotations
@@ -97,7 +100,8 @@ class Progressive:
     position_step : the position quantisation step (the declaration's inverse quantisation), in
         scene units: every decoded position is within half a step (plus float32 rounding) of the
         given one. Use the scan's real precision, e.g. 0.0001 for 0.1 mm in metres.
-    Meshes with normals, colours or texture coordinates are written as base meshes.
+    Per-vertex colours are kept exactly; meshes with normals or texture coordinates are written
+    as base meshes.
     """
 
     position_step: float

@@ -28,8 +28,8 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
     no_compression : set profile bit 0x4: every value plain, no arithmetic coding (the reference
         decoder reads it; Acrobat's support is unknown, so not the default)
     units_scale    : metres per scene unit (profile bit 0x8), e.g. 0.001 for millimetres
-    progressive    : ``u3d.Progressive(position_step=...)``: write each mesh without normals,
-        colours and UVs as a small base mesh plus vertex splits (clause 9.6.1.3), positions
+    progressive    : ``u3d.Progressive(position_step=...)``: write each mesh without normals and
+        UVs (vertex colours allowed) as a small base mesh plus vertex splits (clause 9.6.1.3), positions
         quantised to position_step scene units (decoded within half a step); other meshes,
         and every mesh when no_compression is set, are written as base meshes. None (the
         default) writes base meshes only.
