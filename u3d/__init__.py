@@ -2,7 +2,7 @@
 
 By default each model's whole mesh is one CLOD base mesh continuation block, the faces through
 the standard's arithmetic coder (a numba kernel); ``encode(scene, progressive=u3d.Progressive(
-position_step=...))`` writes meshes without normals and UVs as a base mesh plus vertex splits
+position_step=...))`` writes meshes without normals (colours and UVs allowed) as a base mesh plus vertex splits
 (CLOD progressive mesh continuation), far smaller. Depends on numpy and numba.
 
     >>> data = u3d.encode(scene)            # bytes of a .u3d file

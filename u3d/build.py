@@ -5,8 +5,8 @@ Layout choices made here, all within the standard:
 - per-vertex normals index like positions; per-vertex colours are de-duplicated and sorted (a
   scan with few distinct colours then codes each colour index in a small static context);
 - per-corner UVs are de-duplicated (and sorted) into the texture coordinate array;
-- with a :class:`u3d.progressive.Progressive` option, a mesh without normals and UVs (with or
-  without per-vertex colours) is written as a small base mesh plus one progressive continuation
+- with a :class:`u3d.progressive.Progressive` option, a mesh without normals (with or without
+  per-vertex colours and per-corner UVs) is written as a small base mesh plus one progressive continuation
   (clause 9.6.1.3); any other mesh as a base mesh.
 """
 
@@ -94,39 +94,48 @@ def mesh_records(model: Model) -> tuple[MeshDeclaration, BaseMesh]:
 
 def writes_progressively(model: Model) -> bool:
     """Whether a model's mesh has only the content the progressive writer codes: positions,
-    faces and per-vertex colours (no normals, no texture coordinates)."""
+    faces, per-vertex colours and per-corner UVs (no normals)."""
     m = model.mesh
-    return m.normals is None and m.uvs is None and m.n_positions > 0
+    return m.normals is None and m.n_positions > 0
 
 
-def progressive_mesh_records(model: Model, step: float) -> tuple[MeshDeclaration, BaseMesh, ProgressiveMesh | None]:
+def progressive_mesh_records(model: Model, step: float, uv_step: float = prog.UV_STEP
+                             ) -> tuple[MeshDeclaration, BaseMesh, ProgressiveMesh | None]:
     """The declaration, base mesh and progressive continuation (None when the base mesh holds
-    every position) of a model that :func:`writes_progressively`; positions quantised to step."""
+    every position) of a model that :func:`writes_progressively`; positions quantised to step,
+    the updates' UVs to uv_step (the base mesh's are exact)."""
     mesh = model.mesh
     positions = np.ascontiguousarray(mesh.positions, dtype=np.float32)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     n, m = len(positions), len(faces)
     colors = None if mesh.colors is None else np.asarray(mesh.colors, dtype=np.uint8)
+    uvs = None if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float32)
     try:
-        enc = prog.encode_updates(positions, faces, step, colors)
+        enc = prog.encode_updates(positions, faces, step, colors, uvs, uv_step)
+    except prog.UVStepError as e:
+        raise SceneError(model.name, "mesh.uvs", f"cannot be coded at uv_step {uv_step:g}: {e}") from None
     except prog.PositionStepError as e:
         raise SceneError(model.name, "mesh.positions", f"cannot be coded at position_step {step:g}: {e}") from None
     nb, nbf = len(enc.base_positions), len(enc.base_faces)
     coloured = colors is not None
+    textured = uvs is not None
     declaration = MeshDeclaration(
         name=model.name, chain_index=0, attributes=MeshAttr.EXCLUDE_NORMALS, face_count=m, position_count=n,
-        normal_count=0, diffuse_count=n if coloured else 0, specular_count=0, texcoord_count=0,
-        shadings=(ShadingDescription(ShadingAttr.DIFFUSE if coloured else 0, (), 0),), min_resolution=nb,
-        max_resolution=n, position_iq=float(step), diffuse_iq=prog.COLOR_STEP,
+        normal_count=0, diffuse_count=n if coloured else 0, specular_count=0,
+        texcoord_count=len(enc.texcoords) if textured else 0,
+        shadings=(ShadingDescription(ShadingAttr.DIFFUSE if coloured else 0, (2,) if textured else (), 0),),
+        min_resolution=nb, max_resolution=n, position_iq=float(step), diffuse_iq=prog.COLOR_STEP,
+        texcoord_iq=float(uv_step) if textured else 1.0,
     )
     absent = np.full((nbf, 3), -1, dtype=np.int64)
     base = BaseMesh(
         name=model.name, chain_index=0, positions=enc.base_positions, normals=np.zeros((0, 3), np.float32),
         diffuse=enc.base_colors if coloured else np.zeros((0, 4), np.float32), specular=np.zeros((0, 4), np.float32),
-        texcoords=np.zeros((0, 4), np.float32), shading=np.zeros(nbf, np.int64), corner_positions=enc.base_faces,
+        texcoords=enc.base_texcoords if textured else np.zeros((0, 4), np.float32), shading=np.zeros(nbf, np.int64),
+        corner_positions=enc.base_faces,
         corner_normals=np.zeros((nbf, 0), np.int64), corner_diffuse=enc.base_faces if coloured else absent,
         corner_specular=absent,
-        corner_texcoords=np.zeros((nbf, 0, 3), np.int64),
+        corner_texcoords=enc.base_tex_faces.reshape(nbf, 1, 3) if textured else np.zeros((nbf, 0, 3), np.int64),
     )
     updates = ProgressiveMesh(model.name, 0, nb, n, enc.updates) if n > nb else None
     return declaration, base, updates
@@ -160,7 +169,8 @@ def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive 
                 ShadingModifier(node.name, 1, SHADING_ALL, ((node.shader,),)),
             )
             if progressive is not None and writes_progressively(node):
-                declaration, base, updates = progressive_mesh_records(node, progressive.position_step)
+                declaration, base, updates = progressive_mesh_records(node, progressive.position_step,
+                                                                      progressive.uv_step)
                 continuations.extend([base] if updates is None else [base, updates])
             else:
                 declaration, base = mesh_records(node)

@@ -16,12 +16,26 @@ count in it, decreasing), and the stay/move predictions made from the faces alre
 kernel (:func:`_updates`) therefore runs both ways: encoding, it keeps the same state a decoder
 keeps and writes what the original mesh asks for; decoding, it reads those values instead.
 
-Content: positions, faces and optional per-vertex diffuse colours (8-bit, decoded exactly at the
-colour step 1/255), normals excluded (mesh attribute bit 0), one shading without texture layers.
+Content: positions, faces, optional per-vertex diffuse colours (8-bit, decoded exactly at the
+colour step 1/255) and optional per-corner UVs (one 2-D layer), normals excluded (mesh
+attribute bit 0), one shading.
 Each update adds one colour, its vertex's, as a difference from the split position's colour; the
 reference decoder keeps colours as B, G, R, A in memory and codes those differences in that
-channel order, so this module does too. Models with normals or texture coordinates are written
-as a base mesh (:mod:`u3d.build` falls back).
+channel order, so this module does too.
+
+Texture coordinates (one layer of 2-D UVs per corner): a wedge is a distinct (vertex, UV) pair,
+so a vertex on a seam has several. Wedges are numbered by vertex; the base mesh holds the base
+vertices' wedges exactly (F32) and update k adds vertex k's, each coded as a difference from the
+mean of the texcoords at the split position, quantised on the declaration's texcoord inverse
+quantisation (:attr:`Progressive.uv_step`, default 2^-14: a quarter texel at 4096 texels), so
+every added UV is decoded within half a step. A corner shows its own wedge once it is at its own
+vertex and, while it sits at an ancestor p, the wedge of p nearest in UV; so a moved face's
+split corner changes to a wedge of the new vertex (coded as a new index), and a new face's
+split, new and third corners are coded as repeated, local (in the split or third position's
+texcoord set, decreasing) or global indices. Per face, the decoder reads the diffuse colour
+before the texcoord (moved faces, then new faces), and so does this module. Checked against the
+reference decoder: texcoord counts and every corner's UV equal to this module's decoding.
+Models with normals are written as a base mesh (:mod:`u3d.build` falls back).
 """
 
 from __future__ import annotations
@@ -35,7 +49,7 @@ from . import coder
 from .coder import STATIC_FULL, get_compressed, put_compressed
 
 __all__ = ["Progressive", "CollapseOrder", "collapse_order", "encode_updates", "decode_updates",
-           "PositionStepError"]
+           "PositionStepError", "UVStepError", "UV_STEP"]
 
 # Contexts of the resolution update (the reference implementation's numbering, clause 9.6.1.3).
 CTX_NEW_FACES = 1
@@ -60,6 +74,17 @@ CTX_COLOR_DUP = 56
 CTX_COLOR_TYPE = 55
 CTX_COLOR_LOCAL = 119
 CTX_COLOR_GLOBAL = 120
+CTX_TEX_SIGNS = 103
+CTX_TEX_U = 33  # .. 36: U, V, S, T
+CTX_TEX_KEEP_CHANGE = 114
+CTX_TEX_CHANGE_TYPE = 115
+CTX_TEX_CHANGE_NEW = 116
+CTX_TEX_CHANGE_LOCAL = 117
+CTX_TEX_CHANGE_GLOBAL = 118
+CTX_TEX_DUP = 39
+CTX_TEX_TYPE = 29
+CTX_TEX_LOCAL = 121
+CTX_TEX_GLOBAL = 122
 CHANGE, KEEP = 1, 2
 INDEX_NEW, INDEX_LOCAL, INDEX_GLOBAL = 1, 2, 3
 DUP_SPLIT, DUP_UPDATE, DUP_THIRD = 1, 2, 4
@@ -67,6 +92,8 @@ DUP_SPLIT, DUP_UPDATE, DUP_THIRD = 1, 2, 4
 # differences channel by channel in that order (the base mesh stores R, G, B, A): memory channel
 # c is RGBA channel _MEMORY[c].
 _MEMORY = np.array([2, 1, 0, 3], np.int64)
+
+UV_STEP = 2.0**-14  # the default texcoord inverse quantisation: a quarter texel of a 4096-texel texture
 
 LEFT, RIGHT = 1, 2  # orientation: (split, new, third) or (new, split, third)
 LOCAL, GLOBAL = 1, 2  # third position index: in the local position set, or any position
@@ -76,7 +103,9 @@ PREDICT_NONE, PREDICT_MOVE, PREDICT_STAY, PREDICT_MOVE2, PREDICT_STAY2 = 0, 1, 2
 _ADAPTIVE = (CTX_NEW_FACES, CTX_ORIENTATION, CTX_THIRD_TYPE, CTX_LOCAL_THIRD, 15, 16, 17, 18, 19,
              CTX_POS_SIGNS, 21, 22, 23, CTX_SHADING, CTX_NEW_DIFFUSE, CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS,
              CTX_DIFFUSE_SIGNS, 60, 61, 62, 63, CTX_KEEP_CHANGE, CTX_CHANGE_TYPE, CTX_CHANGE_NEW, CTX_CHANGE_LOCAL,
-             CTX_CHANGE_GLOBAL, CTX_COLOR_DUP, CTX_COLOR_TYPE, CTX_COLOR_LOCAL, CTX_COLOR_GLOBAL)
+             CTX_CHANGE_GLOBAL, CTX_COLOR_DUP, CTX_COLOR_TYPE, CTX_COLOR_LOCAL, CTX_COLOR_GLOBAL,
+             CTX_TEX_SIGNS, 33, 34, 35, 36, CTX_TEX_KEEP_CHANGE, CTX_TEX_CHANGE_TYPE, CTX_TEX_CHANGE_NEW,
+             CTX_TEX_CHANGE_LOCAL, CTX_TEX_CHANGE_GLOBAL, CTX_TEX_DUP, CTX_TEX_TYPE, CTX_TEX_LOCAL, CTX_TEX_GLOBAL)
 SLOT = np.zeros(128, dtype=np.int64)  # context -> row of the histogram array (0: static/plain)
 for _i, _c in enumerate(_ADAPTIVE):
     SLOT[_c] = _i + 1
@@ -88,7 +117,7 @@ _MESSAGES = {
     BAD_SPLIT: "a split position index is not below the resolution",
     BAD_VALUE: "a value is out of its range (orientation, index type, local index, stay/move flag, shading id)",
     TOO_MANY_FACES: "the updates make more faces than the declaration's face count",
-    UNSUPPORTED: "an update adds colours, texture coordinates or normals (not read progressively here)",
+    UNSUPPORTED: "an update adds colours or texture coordinates the shading has none of, or specular colours",
     PAST_END: "the updates run past the end of the block",
 }
 
@@ -100,15 +129,23 @@ class Progressive:
     position_step : the position quantisation step (the declaration's inverse quantisation), in
         scene units: every decoded position is within half a step (plus float32 rounding) of the
         given one. Use the scan's real precision, e.g. 0.0001 for 0.1 mm in metres.
-    Per-vertex colours are kept exactly; meshes with normals or texture coordinates are written
-    as base meshes.
+    uv_step : the texture coordinate quantisation step of the updates (the declaration's texcoord
+        inverse quantisation): every UV a resolution update adds is decoded within half a step
+        (plus float32 rounding); the base mesh's UVs are exact. The default 2^-14 is a quarter
+        texel of a 4096-texel texture.
+    Per-vertex colours are kept exactly; meshes with normals are written as base meshes.
     """
 
     position_step: float
+    uv_step: float = UV_STEP
 
 
 class PositionStepError(ValueError):
     """A position difference does not fit a U32 magnitude at the given step."""
+
+
+class UVStepError(ValueError):
+    """A texture coordinate difference does not fit a U32 magnitude at the given UV step."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -363,11 +400,60 @@ def _set_insert_desc(arr, size, v):  # pragma: no cover - compiled
 
 
 @_jit
+def _tex_of(w, p, wvert, wptr, wuv):  # pragma: no cover - compiled
+    """The texture coordinate a corner whose final one is wedge w shows while at position p: w
+    itself at w's vertex, else the wedge of p nearest to it in UV (-1: p has none)."""
+    if wvert[w] == p:
+        return w
+    best = -1
+    bd = np.inf
+    for x in range(wptr[p], wptr[p + 1]):
+        du = np.float64(wuv[x, 0]) - np.float64(wuv[w, 0])
+        dv = np.float64(wuv[x, 1]) - np.float64(wuv[w, 1])
+        d = du * du + dv * dv
+        if d < bd:
+            bd = d
+            best = x
+    return best
+
+
+@_jit
+def _attr_set(out, pos, head, pool_val, pool_next, dface, dattr):  # pragma: no cover - compiled
+    """(out, size): the attribute indices dattr at the corners at position pos of its faces, decreasing."""
+    size = 0
+    e = head[pos]
+    while e != -1:
+        f = pool_val[e]
+        for c in range(3):
+            if dface[f, c] == pos:
+                if size == out.shape[0]:
+                    grown = np.empty(2 * size + 8, np.int64)
+                    grown[:size] = out[:size]
+                    out = grown
+                size = _set_insert_desc(out, size, dattr[f, c])
+                break
+        e = pool_next[e]
+    return out, size
+
+
+@_jit
+def _base_tex(base_faces, base_wedges, wvert, wptr, wuv):  # pragma: no cover - compiled
+    """The texture coordinate at each base-mesh corner (see :func:`_tex_of`)."""
+    out = np.empty_like(base_faces)
+    for f in range(base_faces.shape[0]):
+        for c in range(3):
+            out[f, c] = _tex_of(base_wedges[f, c], base_faces[f, c], wvert, wptr, wuv)
+    return out
+
+
+@_jit
 def _updates(enc, buf, s, hists, start, end, iq,
              dpos, dface, dorig, nfaces, head, pool_val, pool_next, free,
              colored, ciq, dcol, dfc, ncol,
+             textured, tiq, dtex, dft, ntex, dwedge,
              # encoding only (empty arrays when decoding):
-             positions, parent, new_ptr, new_faces, fo, third_of, left_of, tin, tout, colors):  # pragma: no cover
+             positions, parent, new_ptr, new_faces, fo, third_of, left_of, tin, tout, colors,
+             wptr, wuv, wvert, cw):  # pragma: no cover
     """Code the resolution updates start .. end - 1 (one block), both ways.
 
     State, shared by consecutive blocks: dpos (n, 3) float32 decoded positions; dface (M, 3)
@@ -380,6 +466,14 @@ def _updates(enc, buf, s, hists, start, end, iq,
     quantisation; dcol (C, 4) float32 the decoded colours in the decoder's memory order B, G, R, A,
     ncol[0] of them; dfc (M, 3) int64 the colour index at each decoded corner. Encoding, vertex v
     gets colour v (the base vertices' from the base mesh, every update adds one).
+
+    Texture coordinates (textured: the one shading has one 2-D layer): tiq the texcoord inverse
+    quantisation; dtex (T, 4) float32 decoded, ntex[0] of them; dft (M, 3) int64 the texcoord at
+    each decoded corner; dwedge (M, 3) the final texcoord (wedge) of each decoded corner (encoding).
+    Encoding, wedges (distinct (vertex, UV) pairs) are numbered by vertex: vertex v's are
+    wptr[v] .. wptr[v + 1] - 1, wuv (W, 2) their UVs, wvert (W,) their vertex, cw (m, 3) each
+    original corner's wedge; a corner at position p shows :func:`_tex_of` (its wedge at its own
+    vertex). Update k adds vertex k's wedges, predicted from the split position's texcoords.
 
     Encoding: positions (n, 3) float32 renumbered; colors (n, 4) uint8 RGBA renumbered; parent (n,); new faces of update k are
     new_faces[new_ptr[k]:new_ptr[k + 1]] (original ids) with third_of / left_of; fo (m, 3) the
@@ -402,6 +496,15 @@ def _updates(enc, buf, s, hists, start, end, iq,
     cpred = np.zeros(4, np.float32)
     cm = np.zeros(4, np.int64)
     pend = np.zeros(64, np.int64)
+    tpend = np.zeros(64, np.int64)
+    tsp = np.empty(64, np.int64)
+    tth = np.empty(64, np.int64)
+    tpred = np.zeros(4, np.float32)
+    tm = np.zeros(4, np.int64)
+    tgot = np.zeros(3, np.int64)
+    tprev_s = 0
+    tprev_u = 0
+    tprev_t = 0
     prev_s = 0
     prev_u = 0
     prev_t = 0
@@ -488,11 +591,62 @@ def _updates(enc, buf, s, hists, start, end, iq,
                     if csigns & (1 << c):
                         r = -r
                     dcol[n_old_col + j, c] = r + cpred[c]
-        # specular colours and texture coordinates: none
-        for ctx in (CTX_NEW_SPECULAR, CTX_NEW_TEXCOORDS):
-            s, cnt = _code(enc, buf, s, hists, ctx, 0, 2)
-            if cnt != 0:
-                return s, UNSUPPORTED, k
+        # specular colours: none
+        s, cnt = _code(enc, buf, s, hists, CTX_NEW_SPECULAR, 0, 2)
+        if cnt != 0:
+            return s, UNSUPPORTED, k
+        # new texture coordinates: differences from the mean of the split position's ones
+        n_old_tex = ntex[0]
+        ntsp = 0
+        if textured:
+            tsp, ntsp = _attr_set(tsp, sp, head, pool_val, pool_next, dface, dft)
+        ntc = (wptr[k + 1] - wptr[k]) if (enc and textured) else 0
+        s, ntc = _code(enc, buf, s, hists, CTX_NEW_TEXCOORDS, ntc, 2)
+        if ntc < 0 or (ntc > 0 and not textured):
+            return s, (BAD_VALUE if ntc < 0 else UNSUPPORTED), k
+        if n_old_tex + ntc > dtex.shape[0]:
+            return s, TOO_MANY_FACES, k
+        if enc and (s[3] >> 3) + 8 * (8 + 5 * ntc) + 64 > nbuf:
+            return s, NO_ROOM, k
+        if ntc > 0:
+            for c in range(4):
+                acc = np.float32(0.0)
+                for i in range(ntsp):
+                    acc = acc + dtex[tsp[i], c]
+                tpred[c] = acc / np.float32(ntsp) if ntsp > 0 else np.float32(0.0)
+            for j in range(ntc):
+                tsigns = 0
+                if enc:
+                    for c in range(4):
+                        want = np.float64(wuv[wptr[k] + j, c]) if c < 2 else 0.0
+                        jq = np.rint((want - np.float64(tpred[c])) / np.float64(tiq))
+                        best = jq
+                        bd = np.inf
+                        for dj in (0.0, -1.0, 1.0):
+                            q = jq + dj
+                            r = np.float32(tiq) * np.float32(abs(q))
+                            if q < 0:
+                                r = -r
+                            d = abs(np.float64(r + tpred[c]) - want)
+                            if d < bd:
+                                bd = d
+                                best = q
+                        if abs(best) >= 4294967296.0:
+                            return s, BAD_VALUE, k
+                        tm[c] = np.int64(abs(best))
+                        if best < 0 and tm[c] > 0:
+                            tsigns |= 1 << c
+                s, tsigns = _code(enc, buf, s, hists, CTX_TEX_SIGNS, tsigns, 1)
+                if tsigns < 0:
+                    return s, BAD_VALUE, k
+                for c in range(4):
+                    s, tm[c] = _code(enc, buf, s, hists, CTX_TEX_U + c, tm[c], 4)
+                    if tm[c] < 0:
+                        return s, BAD_VALUE, k
+                    r = np.float32(tiq) * np.float32(tm[c])
+                    if tsigns & (1 << c):
+                        r = -r
+                    dtex[n_old_tex + j, c] = r + tpred[c]
         # 3. new faces
         n_new = new_ptr[k + 1] - new_ptr[k] if enc else 0
         s, n_new = _code(enc, buf, s, hists, CTX_NEW_FACES, n_new, 4)
@@ -563,10 +717,18 @@ def _updates(enc, buf, s, hists, start, end, iq,
                     dorig[fi, 0] = fo[of, c2]
                     dorig[fi, 1] = fo[of, ck]
                     dorig[fi, 2] = fo[of, c1]
+                    if textured:
+                        dwedge[fi, 0] = cw[of, c2]
+                        dwedge[fi, 1] = cw[of, ck]
+                        dwedge[fi, 2] = cw[of, c1]
                 else:  # (new, split, third)
                     dorig[fi, 0] = fo[of, ck]
                     dorig[fi, 1] = fo[of, c1]
                     dorig[fi, 2] = fo[of, c2]
+                    if textured:
+                        dwedge[fi, 0] = cw[of, ck]
+                        dwedge[fi, 1] = cw[of, c1]
+                        dwedge[fi, 2] = cw[of, c2]
         # 4. stay or move, for each face at the split position, in decreasing order
         if moved.shape[0] < nb_:
             moved = np.empty(2 * nb_, np.int64)
@@ -622,102 +784,192 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 stayset[x1] = k
                 stayset[x2] = k
                 stayset[sp] = -2
-        if colored:
-            # moved faces: keep their colour at the split corner or change it (to the new colour)
+        # moved faces, each in turn: its diffuse colour, then its texcoord, at the split corner:
+        # keep it or change it (to the new colour / the new vertex's texcoord)
+        if colored or textured:
+            if tpend.shape[0] < n_moved:
+                tpend = np.empty(2 * n_moved, np.int64)
             for i in range(n_moved):
                 f = moved[i]
                 corner = 0 if dface[f, 0] == sp else (1 if dface[f, 1] == sp else 2)
-                kc = CHANGE
-                s, kc = _code(enc, buf, s, hists, CTX_KEEP_CHANGE, kc, 1)
-                if kc == KEEP:
-                    pend[i] = dfc[f, corner]
-                    continue
-                if kc != CHANGE:
-                    return s, BAD_VALUE, k
-                s, kind = _code(enc, buf, s, hists, CTX_CHANGE_TYPE, INDEX_NEW, 1)
-                if kind == INDEX_NEW:
-                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_NEW, 0, 4)
-                    v = v + n_old_col if v >= 0 else -1
-                elif kind == INDEX_LOCAL:
-                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_LOCAL, 0, 4)
-                    v = scol[v] if 0 <= v < nsc else -1
-                elif kind == INDEX_GLOBAL:
-                    s, v = _code(enc, buf, s, hists, CTX_CHANGE_GLOBAL, 0, 4)
-                else:
-                    v = -1
-                if v < 0 or v >= n_old_col + ndc:
-                    return s, BAD_VALUE, k
-                pend[i] = v
-            # new faces: the colours at their split, new and third corners
+                if colored:
+                    kc = CHANGE
+                    s, kc = _code(enc, buf, s, hists, CTX_KEEP_CHANGE, kc, 1)
+                    if kc == KEEP:
+                        pend[i] = dfc[f, corner]
+                    elif kc != CHANGE:
+                        return s, BAD_VALUE, k
+                    else:
+                        s, kind = _code(enc, buf, s, hists, CTX_CHANGE_TYPE, INDEX_NEW, 1)
+                        if kind == INDEX_NEW:
+                            s, v = _code(enc, buf, s, hists, CTX_CHANGE_NEW, 0, 4)
+                            v = v + n_old_col if v >= 0 else -1
+                        elif kind == INDEX_LOCAL:
+                            s, v = _code(enc, buf, s, hists, CTX_CHANGE_LOCAL, 0, 4)
+                            v = scol[v] if 0 <= v < nsc else -1
+                        elif kind == INDEX_GLOBAL:
+                            s, v = _code(enc, buf, s, hists, CTX_CHANGE_GLOBAL, 0, 4)
+                        else:
+                            v = -1
+                        if v < 0 or v >= n_old_col + ndc:
+                            return s, BAD_VALUE, k
+                        pend[i] = v
+                if textured:
+                    want = 0
+                    kc = CHANGE
+                    if enc:
+                        want = _tex_of(dwedge[f, corner], k, wvert, wptr, wuv)
+                        if want < 0:
+                            return s, BAD_VALUE, k
+                        kc = KEEP if want == dft[f, corner] else CHANGE
+                    s, kc = _code(enc, buf, s, hists, CTX_TEX_KEEP_CHANGE, kc, 1)
+                    if kc == KEEP:
+                        tpend[i] = dft[f, corner]
+                    elif kc != CHANGE:
+                        return s, BAD_VALUE, k
+                    else:
+                        kind = INDEX_GLOBAL
+                        value = want
+                        if enc:
+                            if want >= n_old_tex:
+                                kind = INDEX_NEW
+                                value = want - n_old_tex
+                            else:
+                                for x in range(ntsp):
+                                    if tsp[x] == want:
+                                        kind = INDEX_LOCAL
+                                        value = x
+                                        break
+                        s, kind = _code(enc, buf, s, hists, CTX_TEX_CHANGE_TYPE, kind, 1)
+                        if kind == INDEX_NEW:
+                            s, v = _code(enc, buf, s, hists, CTX_TEX_CHANGE_NEW, value, 4)
+                            v = v + n_old_tex if v >= 0 else -1
+                        elif kind == INDEX_LOCAL:
+                            s, v = _code(enc, buf, s, hists, CTX_TEX_CHANGE_LOCAL, value, 4)
+                            v = tsp[v] if 0 <= v < ntsp else -1
+                        elif kind == INDEX_GLOBAL:
+                            s, v = _code(enc, buf, s, hists, CTX_TEX_CHANGE_GLOBAL, value, 4)
+                        else:
+                            v = -1
+                        if v < 0 or v >= n_old_tex + ntc:
+                            return s, BAD_VALUE, k
+                        tpend[i] = v
+            # new faces, each in turn: the colours, then the texcoords at their split, new and
+            # third corners
             for j in range(n_new):
                 fi = f0 + j
                 is_left = dface[fi, 0] == sp and dface[fi, 1] == k
                 t = dface[fi, 2]
-                nt = 0
-                if tcol.shape[0] < 8:
-                    tcol = np.empty(8, np.int64)
-                e = head[t]
-                while e != -1:
-                    f = pool_val[e]
-                    for c in range(3):
-                        if dface[f, c] == t:
-                            if nt == tcol.shape[0]:
-                                grown = np.empty(2 * nt, np.int64)
-                                grown[:nt] = tcol
-                                tcol = grown
-                            nt = _set_insert_desc(tcol, nt, dfc[f, c])
-                            break
-                    e = pool_next[e]
-                want_s, want_u, want_t = sp, k, t  # colour v is vertex v's
-                dup = 0
-                if enc:
-                    dup = (DUP_SPLIT if want_s == prev_s else 0) | (DUP_UPDATE if want_u == prev_u else 0) | (
-                        DUP_THIRD if want_t == prev_t else 0)
-                s, dup = _code(enc, buf, s, hists, CTX_COLOR_DUP, dup, 1)
-                if dup < 0 or dup > 7:
-                    return s, BAD_VALUE, k
-                got = np.empty(3, np.int64)
-                for which in range(3):
-                    bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
-                    prev = prev_s if which == 0 else (prev_u if which == 1 else prev_t)
-                    if dup & bit:
-                        got[which] = prev
-                        continue
-                    want = want_s if which == 0 else (want_u if which == 1 else want_t)
-                    arr = tcol if which == 2 else scol
-                    size = nt if which == 2 else nsc
-                    kind = INDEX_GLOBAL
-                    local = 0
+                if colored:
+                    tcol, nt = _attr_set(tcol, t, head, pool_val, pool_next, dface, dfc)
+                    want_s, want_u, want_t = sp, k, t  # colour v is vertex v's
+                    dup = 0
                     if enc:
-                        for i in range(size):
-                            if arr[i] == want:
-                                kind = INDEX_LOCAL
-                                local = i
-                                break
-                    s, kind = _code(enc, buf, s, hists, CTX_COLOR_TYPE, kind, 1)
-                    if kind == INDEX_LOCAL:
-                        s, local = _code(enc, buf, s, hists, CTX_COLOR_LOCAL, local, 4)
-                        if local < 0 or local >= size:
-                            return s, BAD_VALUE, k
-                        got[which] = arr[local]
-                    elif kind == INDEX_GLOBAL:
-                        s, v = _code(enc, buf, s, hists, CTX_COLOR_GLOBAL, want, 4)
-                        if v < 0 or v >= n_old_col + ndc:
-                            return s, BAD_VALUE, k
-                        got[which] = v
-                    else:
+                        dup = (DUP_SPLIT if want_s == prev_s else 0) | (DUP_UPDATE if want_u == prev_u else 0) | (
+                            DUP_THIRD if want_t == prev_t else 0)
+                    s, dup = _code(enc, buf, s, hists, CTX_COLOR_DUP, dup, 1)
+                    if dup < 0 or dup > 7:
                         return s, BAD_VALUE, k
-                if is_left:
-                    dfc[fi, 0], dfc[fi, 1] = got[0], got[1]
-                else:
-                    dfc[fi, 0], dfc[fi, 1] = got[1], got[0]
-                dfc[fi, 2] = got[2]
-                prev_s, prev_u, prev_t = got[0], got[1], got[2]
+                    got = np.empty(3, np.int64)
+                    for which in range(3):
+                        bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
+                        prev = prev_s if which == 0 else (prev_u if which == 1 else prev_t)
+                        if dup & bit:
+                            got[which] = prev
+                            continue
+                        want = want_s if which == 0 else (want_u if which == 1 else want_t)
+                        arr = tcol if which == 2 else scol
+                        size = nt if which == 2 else nsc
+                        kind = INDEX_GLOBAL
+                        local = 0
+                        if enc:
+                            for i in range(size):
+                                if arr[i] == want:
+                                    kind = INDEX_LOCAL
+                                    local = i
+                                    break
+                        s, kind = _code(enc, buf, s, hists, CTX_COLOR_TYPE, kind, 1)
+                        if kind == INDEX_LOCAL:
+                            s, local = _code(enc, buf, s, hists, CTX_COLOR_LOCAL, local, 4)
+                            if local < 0 or local >= size:
+                                return s, BAD_VALUE, k
+                            got[which] = arr[local]
+                        elif kind == INDEX_GLOBAL:
+                            s, v = _code(enc, buf, s, hists, CTX_COLOR_GLOBAL, want, 4)
+                            if v < 0 or v >= n_old_col + ndc:
+                                return s, BAD_VALUE, k
+                            got[which] = v
+                        else:
+                            return s, BAD_VALUE, k
+                    if is_left:
+                        dfc[fi, 0], dfc[fi, 1] = got[0], got[1]
+                    else:
+                        dfc[fi, 0], dfc[fi, 1] = got[1], got[0]
+                    dfc[fi, 2] = got[2]
+                    prev_s, prev_u, prev_t = got[0], got[1], got[2]
+                if textured:
+                    tth, ntt = _attr_set(tth, t, head, pool_val, pool_next, dface, dft)
+                    ws, wu, wt = 0, 0, 0
+                    dup = 0
+                    if enc:
+                        cs, cn = (0, 1) if is_left else (1, 0)
+                        ws = _tex_of(dwedge[fi, cs], sp, wvert, wptr, wuv)
+                        wu = _tex_of(dwedge[fi, cn], k, wvert, wptr, wuv)
+                        wt = _tex_of(dwedge[fi, 2], t, wvert, wptr, wuv)
+                        if ws < 0 or wu < 0 or wt < 0:
+                            return s, BAD_VALUE, k
+                        dup = (DUP_SPLIT if ws == tprev_s else 0) | (DUP_UPDATE if wu == tprev_u else 0) | (
+                            DUP_THIRD if wt == tprev_t else 0)
+                    s, dup = _code(enc, buf, s, hists, CTX_TEX_DUP, dup, 1)
+                    if dup < 0 or dup > 7:
+                        return s, BAD_VALUE, k
+                    for which in range(3):
+                        bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
+                        prev = tprev_s if which == 0 else (tprev_u if which == 1 else tprev_t)
+                        if dup & bit:
+                            tgot[which] = prev
+                            continue
+                        want = ws if which == 0 else (wu if which == 1 else wt)
+                        arr = tth if which == 2 else tsp
+                        size = ntt if which == 2 else ntsp
+                        kind = INDEX_GLOBAL
+                        local = 0
+                        if enc:
+                            for i in range(size):
+                                if arr[i] == want:
+                                    kind = INDEX_LOCAL
+                                    local = i
+                                    break
+                        s, kind = _code(enc, buf, s, hists, CTX_TEX_TYPE, kind, 1)
+                        if kind == INDEX_LOCAL:
+                            s, local = _code(enc, buf, s, hists, CTX_TEX_LOCAL, local, 4)
+                            if local < 0 or local >= size:
+                                return s, BAD_VALUE, k
+                            tgot[which] = arr[local]
+                        elif kind == INDEX_GLOBAL:
+                            s, v = _code(enc, buf, s, hists, CTX_TEX_GLOBAL, want, 4)
+                            if v < 0 or v >= n_old_tex + ntc:
+                                return s, BAD_VALUE, k
+                            tgot[which] = v
+                        else:
+                            return s, BAD_VALUE, k
+                    if is_left:
+                        dft[fi, 0], dft[fi, 1] = tgot[0], tgot[1]
+                    else:
+                        dft[fi, 0], dft[fi, 1] = tgot[1], tgot[0]
+                    dft[fi, 2] = tgot[2]
+                    tprev_s, tprev_u, tprev_t = tgot[0], tgot[1], tgot[2]
             for i in range(n_moved):
                 f = moved[i]
                 corner = 0 if dface[f, 0] == sp else (1 if dface[f, 1] == sp else 2)
-                dfc[f, corner] = pend[i]
+                if colored:
+                    dfc[f, corner] = pend[i]
+                if textured:
+                    dft[f, corner] = tpend[i]
+        if colored:
             ncol[0] = n_old_col + ndc
+        if textured:
+            ntex[0] = n_old_tex + ntc
         # moved faces: their split corner becomes the new position; they leave the split's set
         # and form the new position's set (decreasing, as moved is)
         if n_moved:
@@ -826,8 +1078,21 @@ class _State:
 
     def __init__(self, n: int, m: int, base_positions: np.ndarray, base_faces: np.ndarray,
                  base_orig: np.ndarray | None = None, n_colors: int = 0, base_colors: np.ndarray | None = None,
-                 base_color_faces: np.ndarray | None = None) -> None:
+                 base_color_faces: np.ndarray | None = None, n_tex: int = 0, base_tex: np.ndarray | None = None,
+                 base_tex_faces: np.ndarray | None = None, base_wedges: np.ndarray | None = None) -> None:
         nb, nbf = len(base_positions), len(base_faces)
+        self.textured = base_tex is not None
+        self.dtex = np.zeros((n_tex if self.textured else 0, 4), np.float32)
+        self.dft = np.full((max(m, nbf) if self.textured else 0, 3), -1, np.int64)
+        self.dwedge = np.full((max(m, nbf) if base_wedges is not None else 0, 3), -1, np.int64)
+        self.ntex = np.zeros(1, np.int64)
+        if self.textured:
+            bt = np.asarray(base_tex, np.float32).reshape(len(base_tex), -1)
+            self.dtex[: len(bt), : bt.shape[1]] = bt
+            self.dft[:nbf] = base_tex_faces
+            self.ntex[0] = len(bt)
+        if base_wedges is not None:
+            self.dwedge[:nbf] = base_wedges
         self.colored = base_colors is not None
         self.dcol = np.zeros((n_colors if self.colored else 0, 4), np.float32)
         self.dfc = np.full((max(m, nbf) if self.colored else 0, 3), -1, np.int64)
@@ -857,6 +1122,7 @@ _E2 = np.zeros((0, 3), np.int64)
 _EB = np.zeros(0, np.bool_)
 _EF = np.zeros((0, 3), np.float32)
 _EC = np.zeros((0, 4), np.uint8)
+_EF4 = np.zeros((0, 4), np.float32)
 
 
 @dataclass(frozen=True, eq=False)
@@ -868,7 +1134,10 @@ class EncodedMesh:
     updates : the coded resolution updates nb .. n - 1 (flushed), for one continuation block;
     positions (n, 3) float32 and faces (m, 3) int64: the decoded mesh, in decoder order; colors
     (n, 4) float32 RGBA decoded (vertex i's colour is i), or None;
-    order (n,) int64: decoded vertex i is the given vertex order[i].
+    order (n,) int64: decoded vertex i is the given vertex order[i];
+    base_texcoords (tb, 4) float32 (U, V, 0, 0) and base_tex_faces (f, 3) int64: the base mesh's
+    texcoords and corner texcoord indices, or None; texcoords (T, 4) float32 decoded and
+    tex_faces (m, 3) int64 the decoded corners' texcoords (faces' order), or None.
     """
 
     base_positions: np.ndarray
@@ -879,17 +1148,25 @@ class EncodedMesh:
     order: np.ndarray
     base_colors: np.ndarray | None = None
     colors: np.ndarray | None = None
+    base_texcoords: np.ndarray | None = None
+    base_tex_faces: np.ndarray | None = None
+    texcoords: np.ndarray | None = None
+    tex_faces: np.ndarray | None = None
 
 
 COLOR_STEP = 1.0 / 255.0  # the diffuse inverse quantisation: 8-bit colours are decoded exactly
 
 
 def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
-                   colors: np.ndarray | None = None) -> EncodedMesh:
+                   colors: np.ndarray | None = None, uvs: np.ndarray | None = None,
+                   uv_step: float = UV_STEP) -> EncodedMesh:
     """Encode a mesh progressively: positions (n, 3) float32, faces (m, 3) int64, step > 0,
-    colors (n, 4) uint8 RGBA per vertex or None (quantised at :data:`COLOR_STEP`).
+    colors (n, 4) uint8 RGBA per vertex or None (quantised at :data:`COLOR_STEP`), uvs (m, 3, 2)
+    float32 per corner or None: the base mesh keeps its texcoords exactly, every update's are
+    within uv_step / 2 (plus float32 rounding).
 
-    Raises PositionStepError when a position difference is 2^31 steps or more.
+    Raises PositionStepError when a position difference is 2^31 steps or more, UVStepError when
+    a UV difference is.
     """
     positions = np.ascontiguousarray(positions, dtype=np.float32)
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
@@ -913,30 +1190,60 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
     new_ptr[1:] = np.cumsum(np.bincount(death[created], minlength=n))
     col = None if colors is None else np.ascontiguousarray(np.asarray(colors, np.uint8)[co.order])
     base_colors = None if col is None else col[:nb].astype(np.float32) / np.float32(255.0)
-    capacity = coder.capacity_bytes((12 if col is None else 40) * n + 6 * m + 64)
+    textured = uvs is not None
+    if textured:
+        uv = np.ascontiguousarray(np.asarray(uvs, np.float32).reshape(m, 3, 2))
+        if m and not (np.abs(uv).max() / uv_step < 2.0**30):
+            raise UVStepError(f"a UV of {np.abs(uv).max():g} is {np.abs(uv).max() / uv_step:.3g} steps of "
+                              f"{uv_step:g}, past a U32 magnitude")
+        # wedges: distinct (vertex, UV) pairs, numbered by vertex
+        bits = uv.view(np.uint32).reshape(m * 3, 2).astype(np.int64)
+        key = np.stack([fo.ravel(), bits[:, 0], bits[:, 1]], axis=1)
+        uniq, inv = np.unique(key, axis=0, return_inverse=True)
+        cw = np.ascontiguousarray(inv.reshape(m, 3).astype(np.int64))
+        wvert = np.ascontiguousarray(uniq[:, 0])
+        wuv = np.zeros((len(uniq), 4), np.float32)
+        wuv[:, :2] = uv.reshape(m * 3, 2)[np.unique(inv.ravel(), return_index=True)[1]]
+        wptr = np.zeros(n + 1, np.int64)
+        wptr[1:] = np.cumsum(np.bincount(wvert, minlength=n))
+        base_wedges = np.ascontiguousarray(np.r_[cw[alive], cw[degenerate]])
+        base_tex_faces = _base_tex(np.ascontiguousarray(base_faces), base_wedges, wvert, wptr, wuv)
+        base_tex = wuv[: wptr[nb]].copy()
+        n_tex = len(wuv)
+    else:
+        cw, wvert, wptr, wuv = _E2, _E, _E, np.zeros((0, 4), np.float32)
+        base_wedges = base_tex_faces = base_tex = None
+        n_tex = 0
+    capacity = coder.capacity_bytes((12 if col is None else 40) * n + (40 if textured else 0) * n + 6 * m + 64)
     while True:
-        st = _State(n, m, p[:nb], base_faces, base_orig, n, base_colors, base_faces)
+        st = _State(n, m, p[:nb], base_faces, base_orig, n, base_colors, base_faces, n_tex, base_tex,
+                    base_tex_faces, base_wedges)
         buf = np.zeros(capacity, np.uint8)
         hists = coder.new_histograms(N_SLOTS)
         s, code, k = _updates(True, buf, coder.INITIAL, hists, nb, n, float(step), st.dpos, st.dface, st.dorig,
                               st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
                               st.colored, COLOR_STEP, st.dcol, st.dfc, st.ncol,
+                              st.textured, float(uv_step), st.dtex, st.dft, st.ntex, st.dwedge,
                               p, co.parent, new_ptr, created, fo, third, left, co.tin, co.tout,
-                              col if col is not None else _EC)
+                              col if col is not None else _EC, wptr, wuv, wvert, cw)
         if code == NO_ROOM:
             capacity *= 2
             continue
         if code != OK:
-            raise PositionStepError(f"update {k}: {_MESSAGES.get(code, code)}")
+            raise (UVStepError if textured else PositionStepError)(f"update {k}: {_MESSAGES.get(code, code)}")
         break
     _, size = coder.flush(buf, s, n > nb)
     return EncodedMesh(p[:nb].copy(), base_faces, buf[:size].tobytes(), st.dpos, st.dface[: st.nfaces[0]].copy(),
-                       co.order, base_colors, st.dcol[:, _MEMORY] if st.colored else None)
+                       co.order, base_colors, st.dcol[:, _MEMORY] if st.colored else None,
+                       base_tex, base_tex_faces, st.dtex.copy() if textured else None,
+                       st.dft[: st.nfaces[0]].copy() if textured else None)
 
 
 def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base_faces: np.ndarray,
                    blocks: list[tuple[int, int, bytes]], *, n_colors: int = 0, color_step: float = COLOR_STEP,
-                   base_colors: np.ndarray | None = None, base_color_faces: np.ndarray | None = None) -> tuple:
+                   base_colors: np.ndarray | None = None, base_color_faces: np.ndarray | None = None,
+                   n_tex: int = 0, tex_step: float = UV_STEP, base_tex: np.ndarray | None = None,
+                   base_tex_faces: np.ndarray | None = None) -> tuple:
     """Rebuild a mesh from its base and its progressive blocks [(start, end, coded updates)].
 
     n, m : the declaration's position and face counts; step its position inverse quantisation.
@@ -944,10 +1251,12 @@ def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base
     per-vertex diffuse colours; n_colors the declared diffuse count, color_step its inverse
     quantisation), colours are read too. Returns (positions (r, 3) float32, faces (f, 3) int64,
     r, colours (c', 4) float32 RGBA or None, colour faces (f, 3) int64 or None) at the resolution
-    r the blocks reach. Raises ValueError naming the update.
+    r the blocks reach, texcoords (t, 4) float32 or None, texcoord faces (f, 3) int64 or None);
+    texcoords are read with base_tex (tb, 4) and base_tex_faces (f, 3) (one 2-D layer; n_tex the
+    declared count, tex_step its inverse quantisation). Raises ValueError naming the update.
     """
     st = _State(n, m, np.asarray(base_positions, np.float32), np.asarray(base_faces, np.int64), None,
-                n_colors, base_colors, base_color_faces)
+                n_colors, base_colors, base_color_faces, n_tex, base_tex, base_tex_faces)
     res = len(base_positions)
     for start, end, data in blocks:
         if start != res or end < start or end > n:
@@ -957,12 +1266,14 @@ def decode_updates(n: int, m: int, step: float, base_positions: np.ndarray, base
         s, code, k = _updates(False, buf, coder.INITIAL, hists, start, end, float(step), st.dpos, st.dface, st.dorig,
                               st.nfaces, st.head, st.pool_val, st.pool_next, st.free,
                               st.colored, float(color_step), st.dcol, st.dfc, st.ncol,
-                              _EF, _E, _E, _E, _E2, _E, _EB, _E, _E, _EC)
+                              st.textured, float(tex_step), st.dtex, st.dft, st.ntex, st.dwedge,
+                              _EF, _E, _E, _E, _E2, _E, _EB, _E, _E, _EC, _E, _EF4, _E, _E2)
         if code != OK or (s[3] >> 3) > len(data) + 8:
             raise ValueError(f"update {k}: {_MESSAGES.get(code if code != OK else PAST_END, code)}")
         res = end
     nf = st.nfaces[0]
-    if not st.colored:
-        return st.dpos[:res].copy(), st.dface[:nf].copy(), res, None, None
-    return (st.dpos[:res].copy(), st.dface[:nf].copy(), res, st.dcol[: st.ncol[0]][:, _MEMORY].copy(),
-            st.dfc[:nf].copy())
+    colors = st.dcol[: st.ncol[0]][:, _MEMORY].copy() if st.colored else None
+    color_faces = st.dfc[:nf].copy() if st.colored else None
+    tex = st.dtex[: st.ntex[0]].copy() if st.textured else None
+    tex_faces = st.dft[:nf].copy() if st.textured else None
+    return st.dpos[:res].copy(), st.dface[:nf].copy(), res, colors, color_faces, tex, tex_faces

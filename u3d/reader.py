@@ -170,26 +170,30 @@ def _walk(records):
 def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -> BaseMesh:
     """The mesh at the resolution its progressive blocks reach, as one BaseMesh record."""
     sh = decl.shadings
-    coloured = len(sh) == 1 and sh[0].attributes == ShadingAttr.DIFFUSE and not sh[0].texcoord_dims
-    if not (decl.attributes & MeshAttr.EXCLUDE_NORMALS) or len(sh) != 1 or not (
-            coloured or (sh[0].attributes == 0 and not sh[0].texcoord_dims)):
+    coloured = len(sh) == 1 and sh[0].attributes == ShadingAttr.DIFFUSE
+    textured = len(sh) == 1 and tuple(sh[0].texcoord_dims) == (2,)
+    if not (decl.attributes & MeshAttr.EXCLUDE_NORMALS) or len(sh) != 1 or sh[0].attributes not in (
+            0, ShadingAttr.DIFFUSE) or not (textured or not sh[0].texcoord_dims):
         raise DecodeError(offset, f"progressive mesh {base.name!r}",
-                          "normals, several shadings, specular colours or texture coordinates in progressive "
-                          "updates are not read here")
+                          "normals, several shadings, specular colours or texture layers other than one 2-D "
+                          "layer in progressive updates are not read here")
     try:
-        positions, faces, _, colors, color_faces = prog.decode_updates(
+        positions, faces, _, colors, color_faces, tex, tex_faces = prog.decode_updates(
             decl.position_count, decl.face_count, decl.position_iq, base.positions, base.corner_positions,
             [(b.start_resolution, b.end_resolution, b.updates) for b in blocks], n_colors=decl.diffuse_count,
             color_step=decl.diffuse_iq, base_colors=base.diffuse if coloured else None,
-            base_color_faces=base.corner_diffuse if coloured else None)
+            base_color_faces=base.corner_diffuse if coloured else None, n_tex=decl.texcoord_count,
+            tex_step=decl.texcoord_iq, base_tex=base.texcoords if textured else None,
+            base_tex_faces=base.corner_texcoords[:, 0, :] if textured else None)
     except ValueError as e:
         raise DecodeError(offset, f"progressive mesh {base.name!r}", str(e)) from None
     m = len(faces)
     absent = np.full((m, 3), -1, np.int64)
     return BaseMesh(base.name, base.chain_index, positions, base.normals,
-                    colors if coloured else base.diffuse, base.specular, base.texcoords, np.zeros(m, np.int64), faces,
-                    np.zeros((m, 0), np.int64), color_faces if coloured else absent, absent,
-                    np.zeros((m, 0, 3), np.int64), base.metadata)
+                    colors if coloured else base.diffuse, base.specular, tex if textured else base.texcoords,
+                    np.zeros(m, np.int64), faces, np.zeros((m, 0), np.int64), color_faces if coloured else absent,
+                    absent, tex_faces.reshape(m, 1, 3) if textured else np.zeros((m, 0, 3), np.int64),
+                    base.metadata)
 
 
 def decode(data: bytes) -> DecodedFile:

@@ -28,9 +28,10 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
     no_compression : set profile bit 0x4: every value plain, no arithmetic coding (the reference
         decoder reads it; Acrobat's support is unknown, so not the default)
     units_scale    : metres per scene unit (profile bit 0x8), e.g. 0.001 for millimetres
-    progressive    : ``u3d.Progressive(position_step=...)``: write each mesh without normals and
-        UVs (vertex colours allowed) as a small base mesh plus vertex splits (clause 9.6.1.3), positions
-        quantised to position_step scene units (decoded within half a step); other meshes,
+    progressive    : ``u3d.Progressive(position_step=..., uv_step=2**-14)``: write each mesh
+        without normals (vertex colours and UVs allowed) as a small base mesh plus vertex splits
+        (clause 9.6.1.3), positions quantised to position_step scene units and the updates' UVs
+        to uv_step (both decoded within half a step); other meshes,
         and every mesh when no_compression is set, are written as base meshes. None (the
         default) writes base meshes only.
     Raises :class:`u3d.SceneError` naming the node and field of the first problem.
@@ -47,6 +48,10 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
         step = progressive.position_step
         if not (isinstance(step, (int, float)) and not isinstance(step, bool) and math.isfinite(step) and step > 0):
             raise SceneError("<file>", "progressive.position_step", f"must be a positive finite number, not {step!r}")
+        uv_step = progressive.uv_step
+        if not (isinstance(uv_step, (int, float)) and not isinstance(uv_step, bool) and math.isfinite(uv_step)
+                and uv_step > 0):
+            raise SceneError("<file>", "progressive.uv_step", f"must be a positive finite number, not {uv_step!r}")
         if no_compression:
             progressive = None
     declarations, continuations = declarations_and_continuations(scene, progressive)

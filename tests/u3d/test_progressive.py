@@ -11,7 +11,7 @@ from u3d import progressive as prog
 from u3d.bitstream import BitReader
 from u3d.blocks import read_blocks
 from u3d.records import BaseMesh, MeshDeclaration, ModifierChain, ProgressiveMesh
-from u3d_scenes import grid_mesh
+from u3d_scenes import grid_mesh, jpeg_bytes
 
 STEP = 0.125  # a power of two: positions on its grid are decoded exactly
 
@@ -77,7 +77,7 @@ def test_positions_within_half_a_step(mesh, step):
     rng = np.random.default_rng(len(mesh.faces))
     positions = (np.asarray(mesh.positions, np.float64) + rng.uniform(-1, 1, (mesh.n_positions, 3))).astype(np.float32)
     enc = prog.encode_updates(positions, mesh.faces, step)
-    got, faces, r, _, _ = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
+    got, faces, r, *_ = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
                                         [(len(enc.base_positions), len(positions), enc.updates)])
     assert r == len(positions) and np.array_equal(got, enc.positions) and np.array_equal(faces, enc.faces)
     tolerance = np.float32(step) / 2 + 4 * np.spacing(np.abs(positions).max() + 2 * step, dtype=np.float32)
@@ -141,7 +141,7 @@ def test_explicit_triangle_stream():
     assert got.faces.tolist() == [[2, 0, 1]]
 
 
-def test_meshes_with_normals_or_uvs_fall_back_to_the_base_mesh():
+def test_meshes_with_normals_fall_back_to_the_base_mesh():
     plain = grid_mesh(3, normals=False, colors=False)
     coloured = grid_mesh(3, normals=False, colors=True, seed=2)
     with_normals = grid_mesh(3, normals=True, colors=False)
@@ -150,11 +150,112 @@ def test_meshes_with_normals_or_uvs_fall_back_to_the_base_mesh():
     sc = u3d.Scene(sc.nodes[:2] + (u3d.Model("part1", coloured, "vc", parent="obj"),) + sc.nodes[3:],
                    sc.shaders + (u3d.Shader("vc", "m", vertex_colors=True),), sc.materials)
     data = u3d.encode(sc, progressive=u3d.Progressive(STEP))
-    assert [u.name for u in blocks_of(data, ProgressiveMesh)] == ["part0", "part1"]
+    assert [u.name for u in blocks_of(data, ProgressiveMesh)] == ["part0", "part1", "part3"]
     f = u3d.decode(data)
     assert np.array_equal(f.mesh_of("part2").normals, with_normals.normals)
-    assert np.array_equal(f.mesh_of("part3").uvs, textured.uvs)
-    assert f.mesh_of("part2").progressive == () and f.mesh_of("part3").progressive == ()
+    assert f.mesh_of("part2").progressive == ()
+
+
+UV_STEP = 2.0**-10
+
+
+def corner_uvs(positions, faces, uvs, step):
+    """Faces as (grid positions (3,), UVs (3, 2)) in corner order."""
+    q = np.rint(np.asarray(positions, np.float64) / step).astype(np.int64)
+    return [(tuple(map(tuple, q[f])), np.asarray(uv, np.float64)) for f, uv in zip(np.asarray(faces), uvs)]
+
+
+def uvs_match(got, want, uv_step):
+    """Every decoded face matches its own given face: the same positions at the same corners
+    (up to rotation; several vertices may share a position) and each corner's UV within half a
+    step (plus float32 rounding)."""
+    tol = uv_step / 2 + 1e-6
+    groups: dict = {}
+    for pos, uv in want:
+        groups.setdefault(tuple(sorted(pos)), []).append((pos, uv))
+    for pos, uv in got:
+        group = groups.get(tuple(sorted(pos)), [])
+        for i, (wpos, wuv) in enumerate(group):
+            if any(wpos[r:] + wpos[:r] == pos and np.abs(np.roll(wuv, -r, axis=0) - uv).max() <= tol for r in range(3)):
+                del group[i]
+                break
+        else:
+            raise AssertionError(f"no given face matches the decoded face {pos} with UVs {uv.tolist()}")
+    assert not any(groups.values())
+
+
+@st.composite
+def textured_mesh(draw, colors):
+    """A small_mesh with per-corner UVs on the UV grid or off it: one UV per vertex, then some
+    corners given another (seams, shared by a few corners or one corner's own)."""
+    mesh = draw(small_mesh())
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    n, m = mesh.n_positions, mesh.n_faces
+    per_vertex = rng.integers(-2048, 2048, (n, 2)) * UV_STEP
+    if draw(st.booleans()):
+        per_vertex = per_vertex + rng.uniform(-UV_STEP, UV_STEP, (n, 2))
+    uvs = per_vertex[mesh.faces]
+    seams = rng.random((m, 3)) < draw(st.sampled_from([0.0, 0.2, 0.6]))
+    other = rng.integers(0, 4, (n, 2)) * 0.25  # a second UV per vertex, shared by its seam corners
+    uvs[seams] = other[mesh.faces][seams]
+    own = rng.random((m, 3)) < 0.1
+    uvs[own] = rng.uniform(-1, 2, (int(own.sum()), 2))
+    col = rng.integers(0, 256, (n, 4), dtype=np.uint8) if colors else None
+    return u3d.Mesh(mesh.positions, mesh.faces, None, col, uvs.astype(np.float32))
+
+
+def textured_scene(meshes, colors):
+    models = tuple(u3d.Model(f"part{i}", m, "s", parent="obj") for i, m in enumerate(meshes))
+    return u3d.Scene((u3d.Group("obj"),) + models,
+                     (u3d.Shader("s", "m", texture="t", vertex_colors=colors),), (u3d.Material("m"),),
+                     (u3d.Texture("t", jpeg_bytes()),))
+
+
+@pytest.mark.parametrize("colors", [False, True])
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_uvs_round_trip(colors, data):
+    meshes = data.draw(st.lists(textured_mesh(colors), min_size=1, max_size=2))
+    out = u3d.encode(textured_scene(meshes, colors), progressive=u3d.Progressive(STEP, uv_step=UV_STEP))
+    assert len(blocks_of(out, BaseMesh)) == len(meshes)
+    f = u3d.decode(out)
+    for i, mesh in enumerate(meshes):
+        got = f.mesh_of(f"part{i}")
+        decl = got.declaration
+        assert decl.texcoord_iq == UV_STEP and decl.shadings[0].texcoord_dims == (2,)
+        assert corner_triples(got.positions, got.faces, STEP) == corner_triples(mesh.positions, mesh.faces, STEP)
+        uvs_match(corner_uvs(got.positions, got.faces, got.uvs, STEP),
+                  corner_uvs(mesh.positions, mesh.faces, mesh.uvs, STEP), UV_STEP)
+        if colors:
+            assert (colour_by_position(got.positions, got.faces, got.colors, STEP)
+                    == colour_by_position(mesh.positions, mesh.faces, mesh.colors, STEP))
+
+
+def test_textured_grid_with_seams_is_progressive():
+    mesh = grid_mesh(12, normals=False, colors=True, uvs=True, seed=3)  # every corner its own UV
+    data = u3d.encode(textured_scene([mesh], True), progressive=u3d.Progressive(0.01))
+    (upd,) = blocks_of(data, ProgressiveMesh)
+    got = u3d.decode(data).mesh_of("part0")
+    assert got.declaration.min_resolution < 10 and got.declaration.texcoord_iq == prog.UV_STEP
+    assert np.abs(got.positions).max() > 0
+    uvs_match(corner_uvs(got.positions, got.faces, got.uvs, 0.01),
+              corner_uvs(mesh.positions, mesh.faces, mesh.uvs, 0.01), prog.UV_STEP)
+
+
+@pytest.mark.parametrize("uv_step", [0, -1.0, float("nan"), float("inf"), "0.1", True])
+def test_bad_uv_step_is_refused(uv_step):
+    with pytest.raises(u3d.SceneError) as info:
+        u3d.encode(scene_of(grid_mesh(2, normals=False, colors=False)), progressive=u3d.Progressive(0.1, uv_step))
+    assert (info.value.node, info.value.field) == ("<file>", "progressive.uv_step")
+
+
+def test_uv_step_too_fine_names_the_model():
+    mesh = grid_mesh(3, normals=False, colors=False, uvs=True)
+    mesh = u3d.Mesh(mesh.positions, mesh.faces, None, None, mesh.uvs * np.float32(1e6))
+    with pytest.raises(u3d.SceneError) as info:
+        u3d.encode(textured_scene([mesh], False), progressive=u3d.Progressive(0.01, uv_step=1e-6))
+    assert (info.value.node, info.value.field) == ("part0", "mesh.uvs")
 
 
 def colour_by_position(positions, faces, colors, step):
