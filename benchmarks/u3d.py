@@ -14,6 +14,11 @@ fractional bits), "snap+order" (also vertices renumbered in first-use order), "s
 (snap+order cut into models of < 0x3FFF vertices under a group, so every index is coded in a
 static context at log2(count) bits instead of a plain U32), "pieces-normals" (the same without
 normals).
+
+Textured meshes (``--textured`` for only these): the shared scans with UVs (per corner, no
+normals, no texture image: only mesh bytes), as a base mesh (snapped to the same power-of-two
+step) and progressive (positions on that step, UVs on u3d.Progressive's default uv_step, 2^-14,
+and on 2^-13).
 """
 
 from __future__ import annotations
@@ -109,6 +114,34 @@ def encode_pieces(a: dict, mesh_fn, *, normals=True) -> bytes:
     return u3d.encode(scene)
 
 
+def textured_meshes():
+    import trimesh
+
+    for name, rel in [("bali_mask (textured)", "bali_mask/mask-gltf-2.0_separated-valid.gltf")]:
+        if not (SHARED / rel).exists():
+            continue
+        m = trimesh.load(SHARED / rel, process=False, force="mesh")
+        faces = np.asarray(m.faces, np.int64)
+        yield name, u3d.Mesh(np.asarray(m.vertices - m.vertices.mean(axis=0), np.float32), faces,
+                             uvs=np.asarray(m.visual.uv, np.float32)[faces])
+
+
+def textured_rows() -> None:
+    print(f"{'textured mesh':26} {'faces':>7} {'step':>9} | {'base':>9} {'prog 2^-14':>11} {'prog 2^-13':>11} {'ratio':>6}"
+          f" {'prog s':>7}")
+    for name, mesh in textured_meshes():
+        diag = float(np.linalg.norm(mesh.positions.max(axis=0) - mesh.positions.min(axis=0)))
+        step = 2.0 ** np.floor(np.log2(diag / 2**14))  # the PDF's position_step auto
+        scene = lambda mm: u3d.Scene((u3d.Model("scan", mm, "s"),), (u3d.Shader("s", "m"),), (u3d.Material("m"),))  # noqa: E731
+        base = u3d.encode(scene(layout.snap_positions(mesh, step)))
+        prog = lambda uv_step: u3d.encode(scene(mesh), progressive=u3d.Progressive(step, uv_step))  # noqa: E731
+        seconds = best_time(lambda: prog(2.0**-14))
+        sizes = [len(zlib.compress(d, 6)) for d in (base, prog(2.0**-14), prog(2.0**-13))]
+        print(f"{name:26} {len(mesh.faces):7d} {step:9.2e} | {sizes[0]:9d} {sizes[1]:11d} {sizes[2]:11d}"
+              f" {sizes[0] / sizes[1]:5.2f}x {seconds:7.3f}")
+    print("sizes: zlib level 6 bytes of the whole U3D file (no texture image)\n")
+
+
 def best_time(fn, repeat: int = 3) -> float:
     times = []
     for _ in range(repeat):
@@ -146,9 +179,13 @@ def pymeshlab_save(a: dict, tmp: Path, env: dict) -> dict | None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a 80k-face synthetic mesh instead of 400k")
+    parser.add_argument("--textured", action="store_true", help="only the textured meshes' table")
     args = parser.parse_args()
     encode_arrays(grid(8)[1])  # compile the kernels outside the timings
     encode_arrays(grid(8)[1], normals=False, progressive=u3d.Progressive(0.01))
+    textured_rows()
+    if args.textured:
+        return
     tmp = Path(tempfile.mkdtemp(prefix="u3d-bench-"))
     env = locale_env(tmp)
     rows = []
