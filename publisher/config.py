@@ -341,9 +341,10 @@ class PdfSettings(_Section):
     mesh_encoding: Literal["progressive", "base"] = "progressive"
     """How each segment's mesh is coded in the U3D: "progressive" (what Acrobat's and MeshLab's own
     exporters write: a small base mesh plus one vertex split per vertex, positions quantised to
-    ``position_step`` and coded as differences along the surface, several times smaller) for meshes
-    without colours, UVs or normals, a base mesh otherwise; "base": every mesh as one base mesh
-    (plain float32 values). Needs a position_step other than "off"."""
+    ``position_step`` and texture coordinates to 2^-14, coded as differences along the surface with
+    the colours: two to four times smaller) for every mesh without stored normals; "base": every mesh
+    as one base mesh (plain float32 values), split into sub-models (``split_models``). Progressive
+    needs a position_step other than "off"."""
     split_models: bool = True
     """Cut each segment written as a base mesh into sub-models of fewer than 16,383 vertices under a
     group node named by the segment id, so every face index is arithmetic-coded in a small static

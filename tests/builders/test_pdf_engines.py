@@ -15,17 +15,19 @@ from publisher.builders.pdf.latex import tex_program
 from publisher.config import PdfSettings
 from tests.builders.conftest_pdf import ARTIFACTS, SEGMENTS, page_text, publication, read_3d, render_pages
 
-ENGINES = ["native", pytest.param("latex", marks=pytest.mark.skipif(tex_program() is None,
-                                                                     reason="no TeX with media9 installed"))]
 KIND = {"native": "3D", "latex": "RichMedia"}
+LATEX = pytest.mark.skipif(tex_program() is None, reason="no TeX with media9 installed")
+CASES = [pytest.param((engine, encoding), id=f"{engine}-{encoding}", marks=[LATEX] if engine == "latex" else [])
+         for engine in ("native", "latex") for encoding in ("progressive", "base")]
 
 
-@pytest.fixture(scope="module", params=ENGINES)
+@pytest.fixture(scope="module", params=CASES)
 def built(request):
-    """(engine, PDF path, result) of the test column, split into small sub-models."""
-    engine = request.param
-    result = build_pdf(publication(pdf={"piece_vertices": 300}), engine)
-    path = ARTIFACTS / f"column-{engine}.pdf"
+    """(engine, PDF path, result) of the test column: its segments coded progressively (the default),
+    or as base meshes split into small sub-models."""
+    engine, encoding = request.param
+    result = build_pdf(publication(pdf={"piece_vertices": 300, "mesh_encoding": encoding}), engine)
+    path = ARTIFACTS / f"column-{engine}{'' if encoding == 'progressive' else '-base'}.pdf"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(result.data)
     return engine, path, result
@@ -52,8 +54,12 @@ def test_u3d_decodes_to_the_segments_we_wrote(built):
         for m in children:
             mesh = f.mesh_of(m.name)
             assert mesh.colors is not None and mesh.counts["normals"] == 0
-            assert len(mesh.positions) <= 300
-    assert len(f.models) > len(SEGMENTS)  # split into sub-models under each segment's group
+            if result.document.model.progressive:
+                assert children == [node] and mesh.progressive  # one progressive model per segment
+            else:
+                assert len(mesh.positions) <= 300 and not mesh.progressive
+    if not result.document.model.progressive:
+        assert len(f.models) > len(SEGMENTS)  # split into sub-models under each segment's group
 
 
 def test_every_segment_has_a_view_showing_only_it(built):

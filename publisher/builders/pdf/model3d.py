@@ -7,8 +7,8 @@ contexts instead of plain 32-bit values). The human name, description, material 
 the node's metadata. Colour is the level's texture (embedded as JPEG) or its vertex colours,
 quantised to ``colour_bits``; positions are snapped to a power-of-two grid; normals are left out
 unless asked for (viewers recompute them). With ``mesh_encoding = "progressive"`` the meshes u3d can
-write progressively (see :func:`u3d.build.writes_progressively`) are one model per segment, coded as a
-base mesh plus vertex splits on that grid.
+write progressively (every mesh without normals, see :func:`u3d.build.writes_progressively`) are one
+model per segment, coded as a base mesh plus vertex splits on that grid (UVs on u3d's 2^-14 grid).
 """
 
 from __future__ import annotations
