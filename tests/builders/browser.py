@@ -103,3 +103,38 @@ def model_fraction(pixels: np.ndarray) -> float:
 def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
     """Share of pixels that differ clearly between two pictures of the same size."""
     return float((np.abs(a.astype(int) - b.astype(int)).sum(axis=2) > 30).mean())
+
+
+def open_page(browser, url: str, **context_options):
+    """(context, :class:`Watched` page) of ``url`` in a new context that may reach nothing but local files."""
+    context = browser.new_context(viewport={"width": 1000, "height": 700}, accept_downloads=True,
+                                  **context_options)
+    route_local_only(context)
+    watched = watch(context)
+    watched.page.goto(url)
+    return context, watched
+
+
+def write_files(files: dict[str, bytes], out: Path) -> Path:
+    """Write a builder's {relative path: bytes} below ``out`` (as the build would); returns ``out``."""
+    for name, data in files.items():
+        path = out / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(data)
+    return out
+
+
+def opened_deliverable(browser, folder: Path, variant: str):
+    """Generator for a fixture: the single file ("single") or html/index.html ("folder") of ``folder``,
+    opened and ready; yields the :class:`Watched` page (``.variant`` set) and closes its context."""
+    path = folder / ("test-column.html" if variant == "single" else "html/index.html")
+    context, watched = open_page(browser, path.as_uri())
+    wait_ready(watched.page)
+    watched.variant = variant
+    yield watched
+    context.close()
+
+
+def state(page) -> dict:
+    """The viewer's state (window.heritageViewer.state())."""
+    return page.evaluate("() => window.heritageViewer.state()")

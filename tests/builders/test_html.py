@@ -14,7 +14,8 @@ import pytest
 from publisher.builders.html import build_html
 
 from tests.builders.browser import (ARTIFACTS, ARGS, CHROMIUM, canvas_pixels, changed_fraction, model_fraction,
-                      require_chromium, route_local_only, settle, wait_ready, watch)
+                                    open_page, opened_deliverable, route_local_only, settle, state, wait_ready,
+                                    watch, write_files)
 from tests.builders.objects import PLINTH_EDGE, SEGMENTS, make_publication
 
 pytestmark = pytest.mark.browser
@@ -23,32 +24,13 @@ pytestmark = pytest.mark.browser
 @pytest.fixture(scope="session")
 def deliverables(tmp_path_factory, publication):
     """The built files of the test publication, written to a folder (as the build would)."""
-    out = tmp_path_factory.mktemp("html-out")
-    for name, data in build_html(publication).items():
-        path = out / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(data)
-    return out
-
-
-def open_page(browser, url: str, **context_options):
-    context = browser.new_context(viewport={"width": 1000, "height": 700}, accept_downloads=True,
-                                  **context_options)
-    route_local_only(context)
-    watched = watch(context)
-    watched.page.goto(url)
-    return context, watched
+    return write_files(build_html(publication), tmp_path_factory.mktemp("html-out"))
 
 
 @pytest.fixture(scope="module", params=["single", "folder"])
 def viewer(request, browser, deliverables):
     """An opened deliverable: the single file, or html/index.html (loading model.js and viewer.js)."""
-    path = deliverables / ("test-column.html" if request.param == "single" else "html/index.html")
-    context, watched = open_page(browser, path.as_uri())
-    wait_ready(watched.page)
-    watched.variant = request.param
-    yield watched
-    context.close()
+    yield from opened_deliverable(browser, deliverables, request.param)
 
 
 @pytest.fixture
@@ -67,10 +49,6 @@ def page(viewer):
     settle(p)
     yield p
     viewer.assert_clean()
-
-
-def state(page) -> dict:
-    return page.evaluate("() => window.heritageViewer.state()")
 
 
 def shot(page, viewer, name: str) -> np.ndarray:

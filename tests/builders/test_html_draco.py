@@ -21,9 +21,9 @@ from publisher.builders.html.glb_read import read_glb
 from publisher.builders.html.models import encode_lod
 from publisher.config import HtmlSettings
 from publisher.model import Lod, Mesh
-from tests.builders.browser import ARTIFACTS, canvas_pixels, changed_fraction, model_fraction, settle, wait_ready
+from tests.builders.browser import (ARTIFACTS, canvas_pixels, changed_fraction, model_fraction, open_page,
+                                    opened_deliverable, settle, state, wait_ready, write_files)
 from tests.builders.objects import PLINTH_EDGE, SEGMENTS, make_publication, three_boxes
-from tests.builders.test_html import open_page, state
 
 BLOCK = r'<script type="application/octet-stream" data-lod="([^"]+)">([^<]*)</script>'
 
@@ -137,22 +137,12 @@ def test_auto_picks_the_smaller_page(make):
 
 @pytest.fixture(scope="module")
 def draco_files(tmp_path_factory):
-    out = tmp_path_factory.mktemp("html-draco")
-    for name, data in build_html(make_publication({"codec": "draco"})).items():
-        path = out / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(data)
-    return out
+    return write_files(build_html(make_publication({"codec": "draco"})), tmp_path_factory.mktemp("html-draco"))
 
 
 @pytest.fixture(scope="module", params=["single", "folder"])
 def draco_viewer(request, browser, draco_files):
-    path = draco_files / ("test-column.html" if request.param == "single" else "html/index.html")
-    context, watched = open_page(browser, path.as_uri())
-    wait_ready(watched.page)
-    watched.variant = request.param
-    yield watched
-    context.close()
+    yield from opened_deliverable(browser, draco_files, request.param)
 
 
 @pytest.fixture
