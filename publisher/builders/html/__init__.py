@@ -2,18 +2,17 @@
 self-contained file) and ``<id>-email.zip`` (that file, zipped for e-mail gateways).
 
 Every level the page carries is a quantised GLB with one node per segment, its geometry compressed with
-meshopt or Draco (``html.codec``; a Draco page also carries Draco's decoder), put in
-the page as text (base-128 of gzip in the single file, base64 in the folder's model.js); the viewer (three.js bundled by esbuild, ``templates/html/src``) unpacks
-it in memory. The page makes no network request: a Content-Security-Policy forbids them.
+meshopt or Draco (``html.codec``; a Draco page also carries Draco's decoder), put in the page as text
+(base-128 of gzip in the single file, base64 in the folder's model.js); the viewer (three.js bundled by
+esbuild, ``templates/html/src``) unpacks it in memory. The page makes no network request: a Content-Security-Policy forbids them.
 """
 
 from __future__ import annotations
 
-
 from ...publication import Publication
 from .bundle import bundle_path, viewer_script
 from .draco import DracoDecoder, decoder_files
-from .escape import as_text, gzip_bytes, script_json
+from .escape import payload_text, script_json
 from .models import choose_lods, encode_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
@@ -33,16 +32,19 @@ def model_script(payloads: list[Payload]) -> str:
 def draco_script(decoder: DracoDecoder, compress: bool) -> str:
     """``draco_decoder.js`` of the folder variant: Draco's wrapper (a classic script defining
     ``DracoDecoderModule``) and its wasm as base64 (of gzip when ``compress``) in ``window.HP_DRACO_WASM``."""
-    data = gzip_bytes(decoder.wasm) if compress else decoder.wasm
-    encoding = "gzip+base64" if compress else "base64"
-    return (decoder.wrapper.rstrip() + "\n" + f"window.HP_DRACO_WASM = {{encoding: \"{encoding}\", "
-            f"text: \"{as_text(data, 'base64')}\"}};\n")
+    text, encoding = payload_text(decoder.wasm, compress, "base64")
+    return decoder.wrapper.rstrip() + "\n" + f"window.HP_DRACO_WASM = {{encoding: \"{encoding}\", text: \"{text}\"}};\n"
+
+
+def _inline_text(compress: bool) -> str:
+    """The single file's text encoding: base-128 (decoded by the boot script, which only the packed
+    page has), or base64."""
+    return "base128" if compress else "base64"
 
 
 def _page_bytes(data: bytes, compress: bool) -> int:
-    """What ``data`` weighs in the single file: base-128 of gzip, or plain base64."""
-    packed = gzip_bytes(data) if compress else data
-    return len(as_text(packed, "base128" if compress else "base64").encode("utf-8"))
+    """What ``data`` weighs in the single file."""
+    return len(payload_text(data, compress, _inline_text(compress))[0].encode("utf-8"))
 
 
 def build_html(publication: Publication) -> dict[str, bytes]:
@@ -54,12 +56,10 @@ def build_html(publication: Publication) -> dict[str, bytes]:
                                 lambda data: _page_bytes(data, settings.compress_payload))
     decoder = decoder_files() if codec == "draco" else None
     inline, scripts = [], []  # base-128 in the single file's blocks; base64 in model.js's strings
-    for lod, glb in zip(lods, glbs):
-        packed = gzip_bytes(glb) if settings.compress_payload else glb
-        prefix = "gzip+" if settings.compress_payload else ""
-        text = "base128" if settings.compress_payload else "base64"  # the boot script decodes base-128
-        inline.append(Payload(lod.name, as_text(packed, text), prefix + text, len(glb)))
-        scripts.append(Payload(lod.name, as_text(packed, "base64"), prefix + "base64", len(glb)))
+    compress = settings.compress_payload
+    for lod, glb in zip(lods, glbs):  # payload_text's gzip is cached: each level is compressed once
+        inline.append(Payload(lod.name, *payload_text(glb, compress, _inline_text(compress)), len(glb)))
+        scripts.append(Payload(lod.name, *payload_text(glb, compress, "base64"), len(glb)))
     ident = publication.identifier
     single = render_page(publication, lods, inline, viewer, single=True, decoder=decoder).encode("utf-8")
     folder = render_page(publication, lods, scripts, viewer, single=False, decoder=decoder).encode("utf-8")

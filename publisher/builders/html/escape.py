@@ -5,7 +5,7 @@ spends 8 bits on 6 (the page is 14 % larger than its bytes instead of 33 %). The
 bit string, most significant bit first, cut into 7-bit groups (the last padded with zero bits); a group
 is written as the ASCII character of that value, except the four values an HTML parser would change
 or act on inside a <script> element (NUL becomes U+FFFD, CR becomes LF, "<" may end the element or
-start a comment) and the escape itself (``UNSAFE``): a group with one of those values is written
+start a comment) and DEL (``UNSAFE``): a group with one of those values is written
 together with the next group as one two-byte character ``0x100 + (k << 7 | next)`` (k its index in
 ``UNSAFE``), or as ``0x300 + k`` when it is the last group. The decoder (``templates/html/boot.js``)
 reads the byte count as floor(7 * groups / 8).
@@ -23,12 +23,12 @@ from markupsafe import Markup
 
 import numpy as np
 
-__all__ = ["script_json", "script_text", "gzip_bytes", "payload_text", "as_text", "base128_text", "base128_bytes", "csp_hash",
-           "UNSAFE"]
+__all__ = ["script_json", "script_text", "gzip_bytes", "payload_text", "as_text", "base128_text",
+           "base128_bytes", "csp_hash", "UNSAFE"]
 
 UNSAFE = (0x00, 0x0D, 0x3C, 0x7F)
-"""7-bit group values never written as themselves: NUL, CR, "<", and DEL (kept free as the escape's
-meaning; DEL is also the one ASCII control that some mail tools strip)."""
+"""7-bit group values never written as themselves: NUL, CR, "<" (the HTML parser changes or acts on
+them inside <script>) and DEL (the one ASCII control some mail tools strip)."""
 _PAIR, _LAST = 0x100, 0x300
 
 _JSON_ESCAPES = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"}
