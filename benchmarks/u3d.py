@@ -13,7 +13,10 @@ fractional bits), "snap+order" (also vertices renumbered in first-use order), "s
 (also no normals, as pymeshlab writes), "plain" (snap in the no-compression profile), "pieces"
 (snap+order cut into models of < 0x3FFF vertices under a group, so every index is coded in a
 static context at log2(count) bits instead of a plain U32), "pieces-normals" (the same without
-normals).
+normals), "progressive" (no normals, positions on pymeshlab's own step, one model), "prog-p2" (on
+the power-of-two step), "prog-pieces" (progressive, cut into models of < 0x3FFF vertices: each
+split position is then coded in the static context of the resolution at log2(k) bits, which past
+0x3FFE positions is a plain U32). "prog f/s" times "progressive", "pieces f/s" "prog-pieces".
 
 Textured meshes (``--textured`` for only these): the shared scans with UVs (per corner, no
 normals, no texture image: only mesh bytes), as a base mesh (snapped to the same power-of-two
@@ -103,15 +106,16 @@ def encode_arrays(a: dict, mesh_fn=lambda m: m, *, normals=True, **kw) -> tuple[
     return u3d.encode(scene, **kw), mesh
 
 
-def encode_pieces(a: dict, mesh_fn, *, normals=True) -> bytes:
-    """The mesh cut into models of at most 0x3FFE vertices under one group (static indices)."""
+def encode_pieces(a: dict, mesh_fn, *, normals=True, **kw) -> bytes:
+    """The mesh cut into models of at most 0x3FFE vertices under one group (static indices; and,
+    progressive, split positions in static contexts)."""
     mesh = layout.first_use_order(mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None,
                                                    a.get("colors"))))
     models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan")
                    for i, piece in enumerate(layout.split_for_static_indices(mesh)))
     scene = u3d.Scene((u3d.Group("scan"),) + models, (u3d.Shader("s", "m", vertex_colors="colors" in a),),
                       (u3d.Material("m"),))
-    return u3d.encode(scene)
+    return u3d.encode(scene, **kw)
 
 
 def textured_meshes():
@@ -198,7 +202,10 @@ def main() -> None:
         snap = lambda mesh: layout.snap_normals(layout.snap_positions(mesh, step))  # noqa: E731
         pstep = pml["step"] if pml else step
         prog = lambda s: encode_arrays(a, normals=False, progressive=u3d.Progressive(s))[0]  # noqa: E731
+        prog_pieces = lambda: encode_pieces(a, lambda mesh: mesh, normals=False,  # noqa: E731
+                                            progressive=u3d.Progressive(pstep))
         prog_seconds = best_time(lambda: prog(pstep))
+        pieces_seconds = best_time(prog_pieces)
         variants = {
             "default": data,
             "snap": encode_arrays(a, snap)[0],
@@ -209,18 +216,19 @@ def main() -> None:
             "pieces-normals": encode_pieces(a, snap, normals=False),
             "progressive": prog(pstep),
             "prog-p2": prog(step),
+            "prog-pieces": prog_pieces(),
         }
         sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
-        rows.append((name, m, seconds, pml, step, len(data), sizes, prog_seconds))
+        rows.append((name, m, seconds, pml, step, len(data), sizes, prog_seconds, pieces_seconds))
     print(f"{'mesh':26} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
-          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} | {'pml flate':>9} (n,c) | "
+          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} | {'pml flate':>9} (n,c) | "
           + " ".join(f"{k:>12}" for k in rows[0][6]))
-    for name, m, seconds, pml, step, raw, sizes, prog_seconds in rows:
+    for name, m, seconds, pml, step, raw, sizes, prog_seconds, pieces_seconds in rows:
         ps = f"{pml['seconds']:7.2f} {pml['seconds'] / seconds:7.0f}x" if pml else f"{'failed':>7} {'-':>8}"
         pf = f"{pml['flate']:9d} ({pml['normals']},{pml['colors']})" if pml else f"{'-':>9} (-,-)"
         ratio = lambda s: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
         print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
-              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
+              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
     print("\nsizes: zlib level 6 bytes, and the ratio to pymeshlab's; (n,c) = normal and colour counts in"
           " pymeshlab's file; pml step = its position inverse quantisation (quality 500)")
 

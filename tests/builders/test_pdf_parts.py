@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import u3d
+from publisher.builders.pdf import model3d
 from publisher.builders.pdf.camera import pdf_camera
 from publisher.builders.pdf.document import licence_url
 from publisher.builders.pdf.latex import _environment
@@ -191,3 +192,21 @@ def test_colourless_segments_are_coded_progressively(encoding):
                               _triangles(mesh.vertices, faces, model.step))
     smaller = build_model3d(Lod("full", mesh, "original"), SEGMENTS, PdfSettings(mesh_encoding="base"))
     assert model.flate_size < smaller.flate_size / 2
+
+
+def test_large_progressive_segments_are_cut_into_pieces(monkeypatch):
+    """Past PROGRESSIVE_PIECE_VERTICES positions, split positions would be plain 32-bit values: a
+    segment is then a group of progressive pieces, each within the limit, drawing all its faces."""
+    monkeypatch.setattr(model3d, "PROGRESSIVE_PIECE_VERTICES", 700)
+    mesh = column_mesh(96, 60).with_(colors=None)
+    model = build_model3d(Lod("full", mesh, "original"), SEGMENTS, PdfSettings())
+    decoded = u3d.decode(model.data)
+    assert model.progressive == len(model.parts) == 3
+    assert any(len(p.models) > 1 for p in model.parts)
+    for segment, part in zip(SEGMENTS, model.parts):
+        faces = mesh.faces[mesh.labels == segment.code]
+        found = [decoded.meshes[decoded.models[name].resource] for name in part.models]
+        assert all(f.progressive and len(f.positions) <= 700 for f in found)
+        assert sum(len(f.faces) for f in found) == part.faces == len(faces)
+        drawn = np.concatenate([_triangles(f.positions, f.faces, model.step) for f in found])
+        assert np.array_equal(drawn[np.lexsort(drawn.T[::-1])], _triangles(mesh.vertices, faces, model.step))

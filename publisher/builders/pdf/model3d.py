@@ -8,7 +8,8 @@ the node's metadata. Colour is the level's texture (embedded as JPEG) or its ver
 quantised to ``colour_bits``; positions are snapped to a power-of-two grid; normals are left out
 unless asked for (viewers recompute them). With ``mesh_encoding = "progressive"`` the meshes u3d can
 write progressively (every mesh without normals, see :func:`u3d.build.writes_progressively`) are one
-model per segment, coded as a base mesh plus vertex splits on that grid (UVs on u3d's 2^-14 grid).
+model per segment (pieces under a group past ``PROGRESSIVE_PIECE_VERTICES``), coded as a base mesh
+plus vertex splits on that grid (UVs on u3d's 2^-14 grid).
 """
 
 from __future__ import annotations
@@ -35,6 +36,11 @@ _NODE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]*$")
 SHADER, MATERIAL, TEXTURE = "surface", "surface-material", "surface-texture"
 AUTO_GRID_BITS = 14
 """position_step = "auto": the grid step is the diagonal / 2**14, rounded down to a power of two."""
+PROGRESSIVE_PIECE_VERTICES = 0x3FFE
+"""The most vertices of one progressive model: a vertex split codes its split position (and a new
+face its third position, when not local) in the static context of the resolution, which past
+0x3FFE positions becomes a plain 32-bit value (clause 10.4); so larger segments are cut into
+compact pieces under a group, as split_models does (nefertiti: 14 % smaller, ankylosaurus 6 %)."""
 
 
 @dataclass(frozen=True)
@@ -166,11 +172,12 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
                 "period": segment.period}
         meta = {k: v for k, v in meta.items() if v}
         if progressive is not None and writes_progressively(u3d.Model(segment.id, whole, SHADER)):
-            nodes.append(u3d.Model(segment.id, whole, SHADER, metadata=meta))  # no index arrays to shorten
-            parts.append(Part(segment, segment.id, (segment.id,), len(faces_of), whole.n_positions))
+            limit = PROGRESSIVE_PIECE_VERTICES
             n_progressive += 1
-        elif settings.split_models and whole.n_positions > settings.piece_vertices:
-            pieces = split_compact(whole, settings.piece_vertices)
+        else:
+            limit = settings.piece_vertices if settings.split_models else None
+        if limit is not None and whole.n_positions > limit:
+            pieces = split_compact(whole, limit)
             names = tuple(f"{segment.id}-{i}" for i in range(len(pieces)))
             nodes.append(u3d.Group(segment.id, metadata=meta))
             nodes.extend(u3d.Model(n, p, SHADER, parent=segment.id) for n, p in zip(names, pieces))
