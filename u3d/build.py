@@ -12,6 +12,8 @@ Layout choices made here, all within the standard:
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from . import progressive as prog
@@ -151,16 +153,30 @@ def _shader_record(shader: Shader) -> LitTextureShader:
     )
 
 
-def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive | None" = None
-                                   ) -> tuple[list[Record], list[Record]]:
+def _mesh_blocks(model: Model, progressive: "prog.Progressive | None") -> tuple[MeshDeclaration, list[Record]]:
+    """A model's mesh declaration and its continuation blocks (base mesh, then any updates)."""
+    if progressive is not None and writes_progressively(model):
+        declaration, base, updates = progressive_mesh_records(model, progressive.position_step, progressive.uv_step)
+        return declaration, [base] if updates is None else [base, updates]
+    declaration, base = mesh_records(model)
+    return declaration, [base]
+
+
+def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive | None" = None,
+                                   map_: Callable = map) -> tuple[list[Record], list[Record]]:
     """The declaration blocks (without the file header) and the continuation blocks, in order.
 
     progressive : write the models that :func:`writes_progressively` as base mesh + updates
+    map_ : how the models' meshes are prepared (an executor's map runs them at once: each mesh is
+        independent and its kernels release the GIL); results keep the models' order
     """
     node_chains: list[Record] = []
     resources: list[Record] = []
     continuations: list[Record] = []
-    for node in node_order(scene):
+    nodes = node_order(scene)
+    models = [node for node in nodes if isinstance(node, Model)]
+    meshes = dict(zip((m.name for m in models), map_(lambda m: _mesh_blocks(m, progressive), models)))
+    for node in nodes:
         parents = (Parent(node.parent, _column_major(node.transform)),)
         meta = _metadata(node.metadata)
         if isinstance(node, Model):
@@ -168,13 +184,8 @@ def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive 
                 ModelNode(node.name, parents, node.name, node.visibility, meta),
                 ShadingModifier(node.name, 1, SHADING_ALL, ((node.shader,),)),
             )
-            if progressive is not None and writes_progressively(node):
-                declaration, base, updates = progressive_mesh_records(node, progressive.position_step,
-                                                                      progressive.uv_step)
-                continuations.extend([base] if updates is None else [base, updates])
-            else:
-                declaration, base = mesh_records(node)
-                continuations.append(base)
+            declaration, mesh_continuations = meshes[node.name]
+            continuations.extend(mesh_continuations)
             resources.append(ModifierChain(node.name, ChainType.MODEL_RESOURCE, 0, (declaration,)))
         else:
             blocks = (GroupNode(node.name, parents, meta),)

@@ -7,6 +7,8 @@ header (whose size is fixed) is made with the exact declaration and file sizes.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 from .blocks import write_block
 from .build import declarations_and_continuations
@@ -22,7 +24,7 @@ UTF8 = 106  # IANA MIBenum of UTF-8, the header's character encoding
 
 
 def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | None = None,
-           progressive: Progressive | None = None) -> bytes:
+           progressive: Progressive | None = None, threads: int | None = None) -> bytes:
     """The U3D file of scene.
 
     no_compression : set profile bit 0x4: every value plain, no arithmetic coding (the reference
@@ -34,6 +36,8 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
         to uv_step (both decoded within half a step); other meshes,
         and every mesh when no_compression is set, are written as base meshes. None (the
         default) writes base meshes only.
+    threads        : how many meshes are coded at once (None: one per CPU); each mesh is coded
+        on its own, so the bytes do not depend on it
     Raises :class:`u3d.SceneError` naming the node and field of the first problem.
     """
     validate_scene(scene)
@@ -54,14 +58,17 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
             raise SceneError("<file>", "progressive.uv_step", f"must be a positive finite number, not {uv_step!r}")
         if no_compression:
             progressive = None
-    declarations, continuations = declarations_and_continuations(scene, progressive)
-    decl_bytes = [write_block(r) for r in declarations]
-    cont_bytes = []
-    for rec in continuations:
-        data = write_block(rec, no_compression=no_compression)
+    if threads is None:
+        threads = os.cpu_count() or 1
+    if not (isinstance(threads, int) and not isinstance(threads, bool) and threads >= 1):
+        raise SceneError("<file>", "threads", f"must be a positive integer or None, not {threads!r}")
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        declarations, continuations = declarations_and_continuations(scene, progressive, pool.map)
+        decl_bytes = [write_block(r) for r in declarations]
+        cont_bytes = list(pool.map(lambda rec: write_block(rec, no_compression=no_compression), continuations))
+    for rec, data in zip(continuations, cont_bytes):
         if len(data) - 12 > U32_MAX:
             raise SceneError(rec.name, "mesh", "the block is larger than 4 GiB, past its U32 size field")
-        cont_bytes.append(data)
     header_size = len(write_block(FileHeader(0, 0, profile, 0, 0, UTF8, units_scale)))
     declaration_size = header_size + sum(map(len, decl_bytes))
     file_size = declaration_size + sum(map(len, cont_bytes))

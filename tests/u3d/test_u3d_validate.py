@@ -141,3 +141,18 @@ def test_rgb_jpeg_and_rgba_png_are_accepted():
 def test_bad_units_scale():
     with pytest.raises(u3d.SceneError, match="units_scale: must be a positive finite number"):
         u3d.encode(segmented_scene(), units_scale=float("nan"))
+
+
+@pytest.mark.parametrize("threads", [0, -1, 1.5, True, "2"])
+def test_bad_threads(threads):
+    with pytest.raises(u3d.SceneError, match="threads: must be a positive integer or None"):
+        u3d.encode(segmented_scene(), threads=threads)
+
+
+@pytest.mark.parametrize("progressive", [None, u3d.Progressive(2.0**-10)])
+def test_meshes_coded_at_once_give_the_same_bytes(progressive):
+    """Each mesh is coded on its own: one thread or several, the file is the same."""
+    scene = segmented_scene()
+    one = u3d.encode(scene, threads=1, progressive=progressive)
+    assert u3d.encode(scene, threads=4, progressive=progressive) == one
+    assert u3d.encode(scene, progressive=progressive) == one
