@@ -295,6 +295,13 @@ class HtmlSettings(_Section):
     330 ms with Draco (the target is 50 ms), while Draco makes pages 8-35 % smaller on the shared scans
     (column 2.72 -> 1.78 MB, 25 % -> 17 % of the PLY) and larger on small ones (the decoder). Choose
     "auto" or "draco" when the file size matters more than opening speed (an e-mail budget)."""
+    normals: Literal["computed", "stored"] = "computed"
+    """Vertex normals of the page's levels. "computed": left out of the data (17-21 % of a level's
+    geometry on the shared scans); the viewer computes them after decoding with the formula of the
+    stored ones (area-weighted face normals summed per vertex) over the whole level, so vertices of
+    different segments or UV charts on the same grid point share one normal and borders and seams shade
+    continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). "stored":
+    the scan's own normals are carried (8-bit octahedral), or the computed ones when it has none."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True

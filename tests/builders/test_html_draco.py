@@ -40,10 +40,11 @@ def _grid_triangles(vertices, faces, lo, step):
     return corners[np.lexsort(corners.T[::-1])]
 
 
+@pytest.mark.parametrize("normals", ["computed", "stored"])
 @pytest.mark.parametrize("n,textured", [(16, False), (2, True)])
-def test_draco_glb_round_trip(n, textured):
+def test_draco_glb_round_trip(n, textured, normals):
     mesh = three_boxes(n, textured=textured)
-    settings = HtmlSettings()
+    settings = HtmlSettings(normals=normals)
     glb = encode_lod(Lod("x", mesh, "quadric"), SEGMENTS, settings, "draco")
     assert encode_lod(Lod("x", mesh, "quadric"), SEGMENTS, settings, "draco") == glb  # deterministic
     gltf, _ = glb_chunks(glb)
@@ -62,7 +63,10 @@ def test_draco_glb_round_trip(n, textured):
         assert np.array_equal(_grid_triangles(part.vertices, part.faces, lo, step),
                               _grid_triangles(mesh.vertices, faces, lo, step))
         assert np.abs(part.vertices - lo - np.rint((part.vertices - lo) / step) * step).max() < 1e-9
-        assert part.normals is not None and np.allclose(np.linalg.norm(part.normals, axis=1), 1, atol=0.02)
+        if normals == "stored":
+            assert np.allclose(np.linalg.norm(part.normals, axis=1), 1, atol=0.02)
+        else:
+            assert part.normals is None
         if textured:
             assert part.colors is None and part.uvs is not None
             # every decoded (grid point, UV) is a source wedge (v flipped: glTF's orientation) within a step
@@ -121,10 +125,14 @@ def _noisy_publication(html: dict):
                              views=publication.views, lods=lods, deviation=())
 
 
-@pytest.mark.parametrize("make", [make_publication, _noisy_publication], ids=["small", "dense"])
-def test_auto_picks_the_smaller_page(make):
-    sizes = {codec: len(build_html(make({"codec": codec}))["test-column.html"]) for codec in ("meshopt", "draco")}
-    auto = build_html(make({"codec": "auto"}))
+# dense: with stored (jittered) normals, which Draco codes far smaller; with computed ones the two codecs
+# come within 13 % of each other on this object (meshopt 393 KB, Draco 443 KB)
+@pytest.mark.parametrize("make,html", [(make_publication, {}), (_noisy_publication, {"normals": "stored"})],
+                         ids=["small", "dense"])
+def test_auto_picks_the_smaller_page(make, html):
+    sizes = {codec: len(build_html(make({**html, "codec": codec}))["test-column.html"])
+             for codec in ("meshopt", "draco")}
+    auto = build_html(make({**html, "codec": "auto"}))
     assert len(auto["test-column.html"]) == min(sizes.values())
     assert ("html/draco_decoder.js" in auto) == (sizes["draco"] < sizes["meshopt"])
     if make is make_publication:
@@ -200,7 +208,7 @@ def test_draco_every_level_loads(dpage, draco_viewer, level):
 
 @pytest.mark.browser
 def test_draco_and_meshopt_pictures_match(dpage, draco_viewer, browser, tmp_path):
-    """The same level drawn from either codec: the same picture, up to quantisation of the normals."""
+    """The same level drawn from either codec: the same picture (normals computed by the same code)."""
     files = build_html(make_publication({"codec": "meshopt"}))
     (tmp_path / "m.html").write_bytes(files["test-column.html"])
     context, watched = open_page(browser, (tmp_path / "m.html").as_uri())

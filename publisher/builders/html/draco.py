@@ -7,10 +7,10 @@ reader twin treat both codecs alike. Positions are the shared :class:`.geometry.
 handed to Draco as integers with quantisation origin 0 and range ``2**bits - 1``: Draco's quantiser then
 keeps every coordinate exactly, and segments still meet without cracks. Colours are uint8, UVs Draco's
 ``uv_bits``-bit quantised floats (so no ``KHR_texture_transform``), normals Draco's octahedral
-``normal_bits`` bits, or left out (``normal_bits=0``: the viewer computes them from the faces). The page
-keeps them (8 bits, as the meshopt GLB): leaving them out saves 10-15 % of Draco's geometry (nefertiti
-164 -> 141 KB, bali mask 340 -> 304 KB gzip + base64) and no decode time, and normals recomputed per
-segment from its faces break at every UV seam and segment border.
+``normal_bits`` bits when the parts carry them (html.normals = "stored"), else left out, as with
+``normal_bits=0``: the viewer then computes them over the whole level, its parts' vertices welded by grid
+point, so UV seams and segment borders shade as with stored normals (leaving them out saves 10-15 % of
+Draco's geometry: nefertiti 164 -> 141 KB, bali mask 340 -> 304 KB gzip + base64).
 
 Accessors of Draco primitives have no bufferView (glTF 2.0 + KHR_draco_mesh_compression): their counts
 are what the decoder produces, so each encoded segment is decoded once here to read them (edgebreaker
@@ -48,7 +48,7 @@ def _encode_part(part: Part, grid: Grid, level: int, uv_bits: int, normal_bits: 
         kwargs["colors"] = np.ascontiguousarray(part.colors, np.uint8)
     if part.uvs is not None:
         kwargs.update(tex_coord=np.clip(part.uvs, 0.0, 1.0).astype(np.float64), tex_coord_quantization_bits=uv_bits)
-    if normal_bits:
+    if normal_bits and part.normals is not None:
         kwargs.update(normals=part.normals.astype(np.float64), normal_quantization_bits=normal_bits)
     top = (1 << grid.bits) - 1
     return DracoPy.encode(part.positions.astype(np.float64), part.indices.astype(np.uint32),

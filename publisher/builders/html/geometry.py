@@ -2,7 +2,9 @@
 
 All segments share one position grid (the LoD's bounding box, one uniform step), so vertices on the
 border between two segments land on the same integer coordinates and the parts meet without cracks.
-Normals come from the whole mesh (area-weighted) before cutting, so shading is continuous across borders.
+Stored normals come from the whole mesh (area-weighted) before cutting, so shading is continuous across
+borders; without them (html.normals = "computed") the viewer welds the parts' vertices by grid point and
+computes the same sums over the whole level.
 """
 
 from __future__ import annotations
@@ -39,14 +41,15 @@ class Grid:
 class Part:
     """One segment of one level, in glTF-ready arrays (vertices ordered for the GPU's caches).
 
-    positions : (n, 3) uint16 grid coordinates; normals : (n, 3) float32 unit vectors
+    positions : (n, 3) uint16 grid coordinates; normals : (n, 3) float32 unit vectors, or None (left to
+    the viewer)
     colors : (n, 3) uint8 RGB, or None; uvs : (n, 2) float32 glTF UVs (v down), or None
     indices : (m, 3) uint32
     """
 
     segment: Segment
     positions: np.ndarray
-    normals: np.ndarray
+    normals: np.ndarray | None
     colors: np.ndarray | None
     uvs: np.ndarray | None
     indices: np.ndarray
@@ -88,9 +91,10 @@ def _wedges(faces: np.ndarray, uvs: np.ndarray | None) -> tuple[np.ndarray, np.n
     return unique["v"], inverse.reshape(-1, 3), uvs.reshape(-1, 2)[first]
 
 
-def split_parts(mesh: Mesh, segments: tuple[Segment, ...], grid: Grid) -> list[Part]:
-    """One :class:`Part` per segment that has faces in ``mesh`` (segments without faces are skipped)."""
-    normals = vertex_normals(mesh)
+def split_parts(mesh: Mesh, segments: tuple[Segment, ...], grid: Grid, normals: bool = True) -> list[Part]:
+    """One :class:`Part` per segment that has faces in ``mesh`` (segments without faces are skipped);
+    with ``normals`` False the parts carry none (the viewer computes them)."""
+    vertex_normal = vertex_normals(mesh) if normals else None
     quantised = grid.quantise(mesh.vertices)
     parts = []
     for segment in segments:
@@ -106,6 +110,7 @@ def split_parts(mesh: Mesh, segments: tuple[Segment, ...], grid: Grid) -> list[P
         colors = None if mesh.colors is None or uvs is not None else mesh.colors[src, :3]
         if uvs is not None:
             uvs = np.column_stack([uvs[order, 0], 1.0 - uvs[order, 1]]).astype(np.float32)
-        parts.append(Part(segment=segment, positions=quantised[src], normals=normals[src], colors=colors,
+        parts.append(Part(segment=segment, positions=quantised[src],
+                          normals=None if vertex_normal is None else vertex_normal[src], colors=colors,
                           uvs=uvs, indices=indices.reshape(-1, 3).astype(np.uint32)))
     return parts

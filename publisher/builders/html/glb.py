@@ -2,8 +2,9 @@
 
 Extensions used (all required): ``KHR_meshopt_compression`` (bufferViews compressed with meshoptimizer's
 codecs; a fallback buffer without data gives the decoded sizes), ``KHR_mesh_quantization`` (positions
-as uint16 grid coordinates under a root node whose scale/translation restore scan units; normals as
-normalised int8 through the octahedral filter; UVs as uint16 integers of a few bits; colours as
+as uint16 grid coordinates under a root node whose scale/translation restore scan units; normals, when
+the parts carry them, as normalised int8 through the octahedral filter (else the viewer computes them);
+UVs as uint16 integers of a few bits; colours as
 normalised uint8) and, when textured, ``KHR_texture_transform`` (scales the integer UVs back to 0..1).
 
 Layout (glTF 2.0, section 4.4 "GLB File Format Specification")::
@@ -108,9 +109,10 @@ def _primitive(writer: _Writer, part: Part, material: int, uv_bits: int) -> dict
     attributes = {"POSITION": writer.accessor(
         pos, _UNSIGNED_SHORT, n, "VEC3", min=part.positions.min(axis=0).tolist(),
         max=part.positions.max(axis=0).tolist())}
-    octa = meshopt.encode_filter_oct(_padded(part.normals, 4, 1.0), 4, 8)
-    nrm = writer.compressed_view(octa, "ATTRIBUTES", _ARRAY_BUFFER, "OCTAHEDRAL")
-    attributes["NORMAL"] = writer.accessor(nrm, _BYTE, n, "VEC3", normalized=True)
+    if part.normals is not None:  # else the viewer computes them from the faces
+        octa = meshopt.encode_filter_oct(_padded(part.normals, 4, 1.0), 4, 8)
+        nrm = writer.compressed_view(octa, "ATTRIBUTES", _ARRAY_BUFFER, "OCTAHEDRAL")
+        attributes["NORMAL"] = writer.accessor(nrm, _BYTE, n, "VEC3", normalized=True)
     if part.colors is not None:
         col = writer.compressed_view(_padded(part.colors, 4, 255), "ATTRIBUTES", _ARRAY_BUFFER)
         attributes["COLOR_0"] = writer.accessor(col, _UNSIGNED_BYTE, n, "VEC3", normalized=True)

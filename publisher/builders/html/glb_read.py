@@ -24,7 +24,7 @@ _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 @dataclass(frozen=True, eq=False)
 class GlbPart:
     """One segment node: vertices (n, 3) float64 in scan units, faces (m, 3) int64, normals (n, 3)
-    float32 (None when a Draco level leaves them to the viewer), colors (n, 3) uint8 or None, uvs (n, 2)
+    float32 (None when the level leaves them to the viewer: html.normals = "computed"), colors (n, 3) uint8 or None, uvs (n, 2)
     float32 (glTF orientation) or None."""
 
     id: str
@@ -105,5 +105,6 @@ def read_glb(data: bytes) -> list[GlbPart]:
             uvs = (_accessor(gltf, binary, attrs["TEXCOORD_0"]) * np.asarray(uv_scale)).astype(np.float32)
         faces = _accessor(gltf, binary, primitive["indices"]).reshape(-1, 3).astype(np.int64)
         parts.append(GlbPart(id=node["name"], vertices=positions * scale + offset, faces=faces,
-                             normals=_accessor(gltf, binary, attrs["NORMAL"]), colors=colors, uvs=uvs))
+                             normals=_accessor(gltf, binary, attrs["NORMAL"]) if "NORMAL" in attrs else None,
+                             colors=colors, uvs=uvs))
     return parts

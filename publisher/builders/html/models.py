@@ -82,12 +82,13 @@ def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
 
 def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings, codec: str = "meshopt") -> bytes:
     """The GLB of one level: a node per segment named by its id, ``codec`` "meshopt"
-    (:func:`.glb.encode_glb`) or "draco" (:func:`.draco.encode_draco_glb`), on the same position grid."""
+    (:func:`.glb.encode_glb`) or "draco" (:func:`.draco.encode_draco_glb`), on the same position grid;
+    vertex normals only with ``settings.normals`` "stored"."""
     if codec not in CODECS:
         raise ValueError(f"unknown codec {codec!r}")
     mesh = lod.mesh
     grid = position_grid(mesh, settings.position_bits)
-    parts = split_parts(mesh, segments, grid)
+    parts = split_parts(mesh, segments, grid, normals=settings.normals == "stored")
     if not parts:
         raise ConfigError(f"level {lod.name}: no face belongs to any segment", where="html")
     texture = None

@@ -94,7 +94,7 @@ function copyOut(draco, kind, count, fill) {
 /**
  * One Draco mesh (Uint8Array or ArrayBuffer) as a THREE.BufferGeometry. `attributes` maps three.js
  * attribute names to Draco unique ids, `types` maps them to typed-array names ("Float32Array", ...).
- * Without a normal attribute, normals are computed from the faces.
+ * Without a normal attribute, the loader computes normals over the whole level (normals.js).
  */
 export function decodeGeometry(state, data, attributes, types) {
   const { module: draco, decoder } = state;
@@ -118,7 +118,6 @@ export function decodeGeometry(state, data, attributes, types) {
         mesh, attribute, draco[DATA_TYPES[kind][0]], n, ptr));
       geometry.setAttribute(name, new THREE.BufferAttribute(values, width));
     }
-    if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
     return geometry;
   } finally {
     draco.destroy(mesh);

@@ -4,6 +4,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { MeshoptDecoder } from 'three/examples/jsm/libs/meshopt_decoder.module.js';
 import { dracoLoader, dracoReady } from './draco.js';
+import { computeLevelNormals } from './normals.js';
 
 const DRACO = 'KHR_draco_mesh_compression';
 
@@ -29,7 +30,8 @@ export function glbExtensions(buffer) {
 
 /**
  * Parse a GLB (ArrayBuffer). Resolves to {root, meshes: Map(segment id -> THREE.Mesh), faces, ms,
- * readyMs, codec}: ms is the time spent decoding and building the geometry (performance.now()),
+ * readyMs, codec}: ms is the time spent decoding and building the geometry, normals computed when the
+ * GLB carries none included (performance.now()),
  * readyMs the wait for the decoder before (Draco's module is unpacked and instantiated on the first
  * Draco level only), codec "meshopt" or "draco" (from the GLB's extensionsUsed).
  */
@@ -40,14 +42,18 @@ export async function parseLevel(buffer) {
   const start = performance.now();
   const readyMs = start - waited;
   const gltf = await new Promise((resolve, reject) => gltfLoader().parse(buffer, '', resolve, reject));
-  const ms = performance.now() - start;
   const root = gltf.scene;
+  const parts = [];
+  root.traverse((object) => { if (object.isMesh) parts.push(object); });
+  const bare = parts.filter((object) => !object.geometry.getAttribute('normal'));
+  if (bare.length) computeLevelNormals(bare.map((object) => object.geometry));
+  const ms = performance.now() - start;
   const meshes = new Map();
   let faces = 0;
-  root.traverse((object) => {
-    if (!object.isMesh) return;
+  parts.forEach((object) => {
     const id = object.userData.segment || object.name;
     const material = object.material.clone(); // per segment: ghosting changes one part only
+    material.flatShading = false; // GLTFLoader's choice for a GLB without normals: they are computed
     if (material.map) {
       material.map.colorSpace = THREE.NoColorSpace; // drawn as stored, like the vertex colours
       material.map.anisotropy = 4;
