@@ -11,12 +11,14 @@ Variants of our file: "default" (what encode writes), "snap" (positions rounded 
 power of two not above pymeshlab's position step, so equal or finer precision; normals to 10
 fractional bits), "snap+order" (also vertices renumbered in first-use order), "snap-normals"
 (also no normals, as pymeshlab writes), "plain" (snap in the no-compression profile), "pieces"
-(snap+order cut into models of < 0x3FFF vertices under a group, so every index is coded in a
-static context at log2(count) bits instead of a plain U32), "pieces-normals" (the same without
-normals), "progressive" (no normals, positions on pymeshlab's own step, one model), "prog-p2" (on
-the power-of-two step), "prog-pieces" (progressive, cut into models of < 0x3FFF vertices: each
-split position is then coded in the static context of the resolution at log2(k) bits, which past
-0x3FFE positions is a plain U32). "prog f/s" times "progressive", "pieces f/s" "prog-pieces".
+(snap cut into spatially compact models of < 0x3FFF vertices under a group by
+u3d.pieces.split_compact, so every index is coded in a static context at log2(count) bits instead
+of a plain U32), "pieces-normals" (the same without normals), "progressive" (no normals, positions
+on pymeshlab's own step, one model), "prog-p2" (on the power-of-two step), "prog-pieces"
+(progressive, cut the same way: each split position is then coded in the static context of the
+resolution at log2(k) bits, which past 0x3FFE positions is a plain U32). "prog f/s" times
+"progressive" (one mesh, so one thread), "pieces f/s" "prog-pieces" (cutting included; the pieces
+are coded on every core, see u3d.encode's threads).
 
 Textured meshes (``--textured`` for only these): the shared scans with UVs (per corner, no
 normals, no texture image: only mesh bytes), as a base mesh (snapped to the same power-of-two
@@ -43,6 +45,7 @@ sys.path[0] = str(ROOT)  # not benchmarks/: its html.py and u3d.py would shadow 
 
 import u3d  # noqa: E402
 from u3d import layout  # noqa: E402
+from u3d.pieces import split_compact  # noqa: E402
 from u3d.blocks import read_blocks  # noqa: E402
 from u3d.records import MeshDeclaration, ModifierChain  # noqa: E402
 
@@ -109,10 +112,8 @@ def encode_arrays(a: dict, mesh_fn=lambda m: m, *, normals=True, **kw) -> tuple[
 def encode_pieces(a: dict, mesh_fn, *, normals=True, **kw) -> bytes:
     """The mesh cut into models of at most 0x3FFE vertices under one group (static indices; and,
     progressive, split positions in static contexts)."""
-    mesh = layout.first_use_order(mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None,
-                                                   a.get("colors"))))
-    models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan")
-                   for i, piece in enumerate(layout.split_for_static_indices(mesh)))
+    mesh = mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None, a.get("colors")))
+    models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan") for i, piece in enumerate(split_compact(mesh)))
     scene = u3d.Scene((u3d.Group("scan"),) + models, (u3d.Shader("s", "m", vertex_colors="colors" in a),),
                       (u3d.Material("m"),))
     return u3d.encode(scene, **kw)

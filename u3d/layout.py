@@ -13,7 +13,7 @@ import numpy as np
 
 from .scene import Mesh
 
-__all__ = ["power_of_two_step", "snap_positions", "snap_normals", "first_use_order", "split_for_static_indices"]
+__all__ = ["power_of_two_step", "snap_positions", "snap_normals", "first_use_order"]
 
 
 def power_of_two_step(step: float) -> float:
@@ -53,29 +53,3 @@ def first_use_order(mesh: Mesh) -> Mesh:
     rank[order] = np.arange(n)  # old -> new
     pick = lambda a: None if a is None else np.asarray(a)[order]  # noqa: E731
     return Mesh(pick(mesh.positions), rank[faces], pick(mesh.normals), pick(mesh.colors), mesh.uvs)
-
-
-def split_for_static_indices(mesh: Mesh, limit: int = 0x3FFE) -> list[Mesh]:
-    """Cut a mesh into runs of consecutive faces that each use at most ``limit`` vertices.
-
-    An index array of fewer than 0x3FFF entries is coded in a static context at log2(count)
-    bits; from 0x3FFF on, each index is a plain U32 (clause 9.6.1.2). Pieces must be written as
-    separate models (e.g. children of a group named after the segment). Apply
-    :func:`first_use_order` first, so that consecutive faces share vertices.
-    """
-    faces = np.asarray(mesh.faces, dtype=np.int64)
-    pieces, start = [], 0
-    while start < len(faces):
-        lo, hi = start + 1, len(faces)  # largest end with at most limit distinct vertices
-        while lo < hi:
-            mid = (lo + hi + 1) // 2
-            if np.unique(faces[start:mid]).size <= limit:
-                lo = mid
-            else:
-                hi = mid - 1
-        used, local = np.unique(faces[start:lo], return_inverse=True)
-        pick = lambda a: None if a is None else np.asarray(a)[used]  # noqa: E731
-        uvs = None if mesh.uvs is None else np.asarray(mesh.uvs)[start:lo]
-        pieces.append(Mesh(pick(mesh.positions), local.reshape(-1, 3), pick(mesh.normals), pick(mesh.colors), uvs))
-        start = lo
-    return pieces

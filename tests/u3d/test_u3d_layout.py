@@ -6,6 +6,7 @@ import numpy as np
 
 import u3d
 from u3d import layout
+from u3d.pieces import split_compact
 from u3d_scenes import grid_mesh
 
 
@@ -32,9 +33,9 @@ def test_first_use_order_draws_the_same_triangles():
     assert ordered.faces[0].tolist() == [0, 1, 2]
 
 
-def test_split_for_static_indices_keeps_every_face():
+def test_runs_of_faces_keep_every_face():
     mesh = layout.first_use_order(grid_mesh(20))
-    pieces = layout.split_for_static_indices(mesh, limit=60)
+    pieces = split_compact(mesh, limit=60, reorder=False)
     assert all(p.n_positions <= 60 for p in pieces) and len(pieces) > 1
     triangles = np.concatenate([p.positions[p.faces] for p in pieces])
     assert np.array_equal(triangles, mesh.positions[mesh.faces])
