@@ -12,8 +12,9 @@ For the sample column (generated, reconstructed at depth 10) and every shared sc
   the same quantisation, the page then carrying Draco's decoder), their sizes and page/PLY, and which one
   ``"auto"`` takes;
 - in-page timings for both pages (performance.now() in headless Chromium, SwiftShader; median of
-  ``--repeats`` page loads): unpack (base-128 + gunzip) and decode (GLTFLoader.parse with MeshoptDecoder,
-  or with our main-thread Draco decoder) per level, Draco's one-off decoder start (unpack the wasm and
+  ``--repeats`` page loads): unpack (base-128 + gunzip) and decode (the viewer's GLB reader with
+  MeshoptDecoder, or with our main-thread Draco decoder; vertex normals computed when the level carries
+  none, html.normals = "computed") per level, Draco's one-off decoder start (unpack the wasm and
   wrapper, instantiate), and time to first frame (target: a 400k-triangle level decoded in at most 50 ms).
 
 Usage: python benchmarks/html.py [--scans column,bali_mask,...] [--depth 10] [--threads 2] [--repeats 3]
@@ -229,7 +230,7 @@ def print_tables(results: list[dict]) -> None:
         print(f"{r['name']:13} {mb(m):>8} {mb(d):>8} {100 * m / r['ply']:>6.1f}% {100 * d / r['ply']:>6.1f}% "
               f"{d / m:>8.2f}  {r['auto']}")
     print("\nin-page timings (headless Chromium, SwiftShader; median ms of the page loads): unpack = base-128 + "
-          "gunzip, decode = GLTFLoader.parse; Draco's decoder start (wasm unpacked and instantiated) once per page")
+          "gunzip, decode = GLB reader + normals; Draco's decoder start (wasm unpacked and instantiated) once per page")
     print(f"{'scan':13} {'level':>8} {'faces':>9} {'m unpack':>8} {'m decode':>8} {'d unpack':>8} {'d decode':>8} "
           f"{'d/m':>6}  {'d start':>7} {'1st frame m/d':>14}")
     for r in results:

@@ -1,7 +1,7 @@
-// Draco geometry for GLTFLoader, decoded on the main thread: no Worker and no fetch (a file:// page may
-// do neither, and the page's Content-Security-Policy forbids both). The decoder is Google's Emscripten
-// build shipped by three.js (draco_wasm_wrapper.js + draco_decoder.wasm); the page carries both inline,
-// and only when one of its levels is Draco-compressed:
+// Draco geometry for the GLB reader (loader.js), decoded on the main thread: no Worker and no fetch (a
+// file:// page may do neither, and the page's Content-Security-Policy forbids both). The decoder is
+// Google's Emscripten build shipped by three.js (draco_wasm_wrapper.js + draco_decoder.wasm); the page
+// carries both inline, and only when one of its levels is Draco-compressed:
 //   single file: <script type="application/octet-stream" id="hp-draco-wrapper"> (the wrapper's code) and
 //                id="hp-draco-wasm" (the wasm bytes), in the page's payload encoding (data-encoding);
 //                the wrapper runs as a blob: script, or is already an inline script of the page;
@@ -123,15 +123,3 @@ export function decodeGeometry(state, data, attributes, types) {
     draco.destroy(mesh);
   }
 }
-
-/**
- * What GLTFLoader.setDRACOLoader needs (preload and decodeDracoFile), decoding synchronously on this
- * thread: call dracoReady() and wait for it before GLTFLoader.parse.
- */
-export const dracoLoader = {
-  preload() { dracoReady(); return this; },
-  decodeDracoFile(buffer, onLoad, attributeIDs, attributeTypes, _colorSpace, onError) {
-    dracoReady().then((state) => onLoad(decodeGeometry(state, buffer, attributeIDs, attributeTypes)))
-      .catch((err) => (onError ? onError(err) : console.error(err)));
-  },
-};

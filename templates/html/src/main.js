@@ -53,7 +53,8 @@ class Viewer {
         this.segments.attach(level);
         this.levels[index] = level;
         this.timings.levels[info.name] = {
-          unpackMs: unpacked, readyMs: level.readyMs, decodeMs: level.ms, faces: level.faces, codec: level.codec,
+          unpackMs: unpacked, readyMs: level.readyMs, decodeMs: level.ms, normalsMs: level.normalsMs,
+          faces: level.faces, codec: level.codec,
         };
         return level;
       })();

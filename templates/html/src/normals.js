@@ -8,7 +8,8 @@
 // shading seam along every segment border and UV seam. Here the copies are welded by grid point: every
 // copy gets the sum of all of them. Only a vertex on the open edge of its part can have copies (a border
 // or seam cuts its ring of faces open), so only those are looked up in a hash table: a vertex's ring is
-// closed when each neighbour comes twice around it, which shows as a zero XOR of the neighbours' hashes.
+// closed when each neighbour comes twice around it, which shows as a zero XOR of the neighbours' hashes
+// (an open ring whose hashes cancel by chance, odds about 2^-32, keeps its own normal).
 import * as THREE from 'three';
 
 /** The typed array, stride and offset (in elements) behind a (possibly interleaved) attribute. */
@@ -44,67 +45,78 @@ function faceSums(array, stride, offset, index, sums, ring) {
   }
 }
 
-/** Weld the open vertices of all parts by grid point: each gets the sum over its copies. */
+function normalise(sums, s) {
+  const x = sums[s], y = sums[s + 1], z = sums[s + 2];
+  const length = Math.sqrt(x * x + y * y + z * z);
+  if (length > 0) {
+    sums[s] = x / length;
+    sums[s + 1] = y / length;
+    sums[s + 2] = z / length;
+  } else {
+    sums[s] = 0;
+    sums[s + 1] = 0;
+    sums[s + 2] = 1;
+  }
+}
+
+/** Normalise the sums of closed vertices in place; return the open ones (vertex numbers). */
+function closeRings(sums, ring) {
+  const open = [];
+  for (let i = 0; i < ring.length; i += 1) {
+    if (ring[i] === 0) normalise(sums, 3 * i);
+    else open.push(i);
+  }
+  return open;
+}
+
+/** Weld the open vertices of all parts by grid point: each gets the sum over its copies, normalised. */
 function weldOpen(parts) {
-  let open = 0;
-  for (const p of parts) for (let i = 0; i < p.n; i += 1) if (p.ring[i] !== 0) open += 1;
-  if (!open) return;
+  let total = 0;
+  for (const p of parts) total += p.open.length;
+  if (!total) return;
   let size = 1;
-  while (size < open * 2) size <<= 1;
+  while (size < total * 2) size <<= 1;
   const mask = size - 1;
   const keys = new Int32Array(size * 2); // per slot: x | y << 16, z + 1 (0: empty)
   const slotId = new Int32Array(size);
-  const welded = new Float64Array(open * 3);
-  const ids = parts.map((p) => new Int32Array(p.n));
+  const welded = new Float64Array(total * 3);
+  const ids = [];
   let count = 0;
-  parts.forEach((p, k) => {
-    const { array, stride, offset, ring, sums } = p;
-    const id = ids[k];
-    for (let i = 0; i < p.n; i += 1) {
-      if (ring[i] === 0) continue;
+  for (const { array, stride, offset, open, sums } of parts) {
+    const id = new Int32Array(open.length);
+    for (let k = 0; k < open.length; k += 1) {
+      const i = open[k];
       const q = offset + i * stride;
       const x = array[q] | 0, y = array[q + 1] | 0, z = array[q + 2] | 0;
       const xy = x | (y << 16);
       let slot = (Math.imul(x, 0x9e3779b1) ^ Math.imul(y, 0x85ebca77) ^ Math.imul(z, 0xc2b2ae3d)) & mask;
-      while (keys[2 * slot + 1] !== 0 && (keys[2 * slot] !== xy || keys[2 * slot + 1] !== z + 1)) slot = (slot + 1) & mask;
+      while (keys[2 * slot + 1] !== 0 && (keys[2 * slot] !== xy || keys[2 * slot + 1] !== z + 1)) {
+        slot = (slot + 1) & mask;
+      }
       if (keys[2 * slot + 1] === 0) {
         keys[2 * slot] = xy;
         keys[2 * slot + 1] = z + 1;
         slotId[slot] = count;
         count += 1;
       }
-      const w = slotId[slot];
-      id[i] = w;
-      welded[3 * w] += sums[3 * i];
-      welded[3 * w + 1] += sums[3 * i + 1];
-      welded[3 * w + 2] += sums[3 * i + 2];
+      const w = 3 * slotId[slot];
+      id[k] = w;
+      welded[w] += sums[3 * i];
+      welded[w + 1] += sums[3 * i + 1];
+      welded[w + 2] += sums[3 * i + 2];
     }
-  });
-  parts.forEach((p, k) => {
-    const { ring, sums } = p;
-    const id = ids[k];
-    for (let i = 0; i < p.n; i += 1) {
-      if (ring[i] === 0) continue;
-      const w = 3 * id[i];
-      sums[3 * i] = welded[w];
-      sums[3 * i + 1] = welded[w + 1];
-      sums[3 * i + 2] = welded[w + 2];
-    }
-  });
-}
-
-function normalise(sums) {
-  for (let s = 0; s < sums.length; s += 3) {
-    const x = sums[s], y = sums[s + 1], z = sums[s + 2];
-    const length = Math.sqrt(x * x + y * y + z * z);
-    if (length > 0) {
-      sums[s] = x / length;
-      sums[s + 1] = y / length;
-      sums[s + 2] = z / length;
-    } else {
-      sums[s + 2] = 1;
-    }
+    ids.push(id);
   }
+  parts.forEach(({ open, sums }, p) => {
+    const id = ids[p];
+    for (let k = 0; k < open.length; k += 1) {
+      const s = 3 * open[k];
+      sums[s] = welded[id[k]];
+      sums[s + 1] = welded[id[k] + 1];
+      sums[s + 2] = welded[id[k] + 2];
+      normalise(sums, s);
+    }
+  });
 }
 
 /**
@@ -117,12 +129,13 @@ export function computeLevelNormals(geometries) {
     const [array, stride, offset] = layout(g.attributes.position);
     const n = g.attributes.position.count;
     const part = { array, stride, offset, n, sums: new Float32Array(n * 3), ring: new Int32Array(n) };
-    faceSums(array, stride, offset, g.index.array, part.sums, part.ring);
+    // one index type for every level, so the code the small levels warm up is the code the large ones run
+    // (a Uint16 index first and a Uint32 one later makes V8 throw the optimised code away: 25 % slower)
+    const index = g.index.array instanceof Uint32Array ? g.index.array : Uint32Array.from(g.index.array);
+    faceSums(array, stride, offset, index, part.sums, part.ring);
+    part.open = closeRings(part.sums, part.ring);
     return part;
   });
   weldOpen(parts);
-  geometries.forEach((g, k) => {
-    normalise(parts[k].sums);
-    g.setAttribute('normal', new THREE.BufferAttribute(parts[k].sums, 3));
-  });
+  geometries.forEach((g, k) => g.setAttribute('normal', new THREE.BufferAttribute(parts[k].sums, 3)));
 }
