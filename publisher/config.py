@@ -292,16 +292,19 @@ class HtmlSettings(_Section):
     inside the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder,
     about 85 KB), or "auto": whichever makes the smaller single file, decoder included. Default meshopt
     because of opening speed: in headless Chromium a 400k-face level decodes in 15 ms with meshopt and
-    330 ms with Draco (the target is 50 ms), while Draco makes pages 8-35 % smaller on the shared scans
-    (column 2.72 -> 1.78 MB, 25 % -> 17 % of the PLY) and larger on small ones (the decoder). Choose
-    "auto" or "draco" when the file size matters more than opening speed (an e-mail budget)."""
+    250-450 ms with Draco, normals not counted (the target is 50 ms), while Draco makes pages 1-30 %
+    smaller on the shared scans (column 2.13 -> 1.50 MB, 20 % -> 14 % of the PLY, normals computed) and
+    larger on small ones (the decoder). Choose "auto" or "draco" when the file size matters more than
+    opening speed (an e-mail budget)."""
     normals: Literal["computed", "stored"] = "computed"
     """Vertex normals of the page's levels. "computed": left out of the data (17-21 % of a level's
     geometry on the shared scans); the viewer computes them after decoding with the formula of the
     stored ones (area-weighted face normals summed per vertex) over the whole level, so vertices of
     different segments or UV charts on the same grid point share one normal and borders and seams shade
-    continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). "stored":
-    the scan's own normals are carried (8-bit octahedral), or the computed ones when it has none."""
+    continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). It costs
+    decode time: 50-75 ms for a 400k-face level in headless Chromium on a busy 2-core machine, on top
+    of meshopt's 15-35 ms. "stored": the scan's own normals are carried (8-bit octahedral), or the
+    computed ones when it has none: the choice when opening speed matters more than size."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True
