@@ -87,7 +87,7 @@ CTX_TEX_LOCAL = 121
 CTX_TEX_GLOBAL = 122
 CHANGE, KEEP = 1, 2
 INDEX_NEW, INDEX_LOCAL, INDEX_GLOBAL = 1, 2, 3
-DUP_SPLIT, DUP_UPDATE, DUP_THIRD = 1, 2, 4
+DUPLICATE_BIT = (1, 2, 4)  # a new face's split, new, third corner repeats the previous new face's
 # The reference decoder keeps a colour as B, G, R, A in memory and codes the progressive colour
 # differences channel by channel in that order (the base mesh stores R, G, B, A): memory channel
 # c is RGBA channel _MEMORY[c].
@@ -446,6 +446,59 @@ def _base_tex(base_faces, base_wedges, wvert, wptr, wuv):  # pragma: no cover - 
     return out
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _new_face_attributes(enc, buf, s, hists, ctx_dup, ctx_type, ctx_local, ctx_global, want, prev,
+                         split_set, n_split, third_set, n_third, count, is_left, out, fi):  # pragma: no cover
+    """Code the colour or texcoord indices of new face fi at its split, new and third corners, both ways.
+
+    Each corner repeats the previous new face's (a bit of the duplicate flags), or is an index in
+    the split position's set (split and new corners) or the third position's (third corner), or a
+    global index below count. want (3,): the indices to write (encoding); prev (3,): the previous
+    face's, replaced by this face's; out (M, 3): the corner attribute table, row fi written in
+    the face's corner order. Returns (state, ok); ok False when a read value is out of range.
+    """
+    dup = 0
+    if enc:
+        for which in range(3):
+            if want[which] == prev[which]:
+                dup |= DUPLICATE_BIT[which]
+    s, dup = _code(enc, buf, s, hists, ctx_dup, dup, 1)
+    if dup < 0 or dup > 7:
+        return s, False
+    for which in range(3):
+        if dup & DUPLICATE_BIT[which]:
+            continue
+        arr = third_set if which == 2 else split_set
+        size = n_third if which == 2 else n_split
+        kind = INDEX_GLOBAL
+        local = 0
+        if enc:
+            for i in range(size):
+                if arr[i] == want[which]:
+                    kind = INDEX_LOCAL
+                    local = i
+                    break
+        s, kind = _code(enc, buf, s, hists, ctx_type, kind, 1)
+        if kind == INDEX_LOCAL:
+            s, local = _code(enc, buf, s, hists, ctx_local, local, 4)
+            if local < 0 or local >= size:
+                return s, False
+            prev[which] = arr[local]
+        elif kind == INDEX_GLOBAL:
+            s, v = _code(enc, buf, s, hists, ctx_global, want[which], 4)
+            if v < 0 or v >= count:
+                return s, False
+            prev[which] = v
+        else:
+            return s, False
+    if is_left:
+        out[fi, 0], out[fi, 1] = prev[0], prev[1]
+    else:
+        out[fi, 0], out[fi, 1] = prev[1], prev[0]
+    out[fi, 2] = prev[2]
+    return s, True
+
+
 @_jit
 def _updates(enc, buf, s, hists, start, end, iq,
              dpos, dface, dorig, nfaces, head, pool_val, pool_next, free,
@@ -501,13 +554,10 @@ def _updates(enc, buf, s, hists, start, end, iq,
     tth = np.empty(64, np.int64)
     tpred = np.zeros(4, np.float32)
     tm = np.zeros(4, np.int64)
-    tgot = np.zeros(3, np.int64)
-    tprev_s = 0
-    tprev_u = 0
-    tprev_t = 0
-    prev_s = 0
-    prev_u = 0
-    prev_t = 0
+    cwant = np.zeros(3, np.int64)  # a new face's colour / texcoord at its split, new and third corners,
+    twant = np.zeros(3, np.int64)  # as wanted (encoding)
+    cprev = np.zeros(3, np.int64)  # and as coded for the face before
+    tprev = np.zeros(3, np.int64)
     nbuf = buf.shape[0]
     for k in range(start, end):
         if (s[3] >> 3) + 64 > nbuf:
@@ -862,103 +912,26 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 t = dface[fi, 2]
                 if colored:
                     tcol, nt = _attr_set(tcol, t, head, pool_val, pool_next, dface, dfc)
-                    want_s, want_u, want_t = sp, k, t  # colour v is vertex v's
-                    dup = 0
-                    if enc:
-                        dup = (DUP_SPLIT if want_s == prev_s else 0) | (DUP_UPDATE if want_u == prev_u else 0) | (
-                            DUP_THIRD if want_t == prev_t else 0)
-                    s, dup = _code(enc, buf, s, hists, CTX_COLOR_DUP, dup, 1)
-                    if dup < 0 or dup > 7:
+                    cwant[0], cwant[1], cwant[2] = sp, k, t  # colour v is vertex v's
+                    s, ok = _new_face_attributes(enc, buf, s, hists, CTX_COLOR_DUP, CTX_COLOR_TYPE, CTX_COLOR_LOCAL,
+                                                 CTX_COLOR_GLOBAL, cwant, cprev, scol, nsc, tcol, nt,
+                                                 n_old_col + ndc, is_left, dfc, fi)
+                    if not ok:
                         return s, BAD_VALUE, k
-                    got = np.empty(3, np.int64)
-                    for which in range(3):
-                        bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
-                        prev = prev_s if which == 0 else (prev_u if which == 1 else prev_t)
-                        if dup & bit:
-                            got[which] = prev
-                            continue
-                        want = want_s if which == 0 else (want_u if which == 1 else want_t)
-                        arr = tcol if which == 2 else scol
-                        size = nt if which == 2 else nsc
-                        kind = INDEX_GLOBAL
-                        local = 0
-                        if enc:
-                            for i in range(size):
-                                if arr[i] == want:
-                                    kind = INDEX_LOCAL
-                                    local = i
-                                    break
-                        s, kind = _code(enc, buf, s, hists, CTX_COLOR_TYPE, kind, 1)
-                        if kind == INDEX_LOCAL:
-                            s, local = _code(enc, buf, s, hists, CTX_COLOR_LOCAL, local, 4)
-                            if local < 0 or local >= size:
-                                return s, BAD_VALUE, k
-                            got[which] = arr[local]
-                        elif kind == INDEX_GLOBAL:
-                            s, v = _code(enc, buf, s, hists, CTX_COLOR_GLOBAL, want, 4)
-                            if v < 0 or v >= n_old_col + ndc:
-                                return s, BAD_VALUE, k
-                            got[which] = v
-                        else:
-                            return s, BAD_VALUE, k
-                    if is_left:
-                        dfc[fi, 0], dfc[fi, 1] = got[0], got[1]
-                    else:
-                        dfc[fi, 0], dfc[fi, 1] = got[1], got[0]
-                    dfc[fi, 2] = got[2]
-                    prev_s, prev_u, prev_t = got[0], got[1], got[2]
                 if textured:
                     tth, ntt = _attr_set(tth, t, head, pool_val, pool_next, dface, dft)
-                    ws, wu, wt = 0, 0, 0
-                    dup = 0
                     if enc:
                         cs, cn = (0, 1) if is_left else (1, 0)
-                        ws = _tex_of(dwedge[fi, cs], sp, wvert, wptr, wuv)
-                        wu = _tex_of(dwedge[fi, cn], k, wvert, wptr, wuv)
-                        wt = _tex_of(dwedge[fi, 2], t, wvert, wptr, wuv)
-                        if ws < 0 or wu < 0 or wt < 0:
+                        twant[0] = _tex_of(dwedge[fi, cs], sp, wvert, wptr, wuv)
+                        twant[1] = _tex_of(dwedge[fi, cn], k, wvert, wptr, wuv)
+                        twant[2] = _tex_of(dwedge[fi, 2], t, wvert, wptr, wuv)
+                        if twant[0] < 0 or twant[1] < 0 or twant[2] < 0:
                             return s, BAD_VALUE, k
-                        dup = (DUP_SPLIT if ws == tprev_s else 0) | (DUP_UPDATE if wu == tprev_u else 0) | (
-                            DUP_THIRD if wt == tprev_t else 0)
-                    s, dup = _code(enc, buf, s, hists, CTX_TEX_DUP, dup, 1)
-                    if dup < 0 or dup > 7:
+                    s, ok = _new_face_attributes(enc, buf, s, hists, CTX_TEX_DUP, CTX_TEX_TYPE, CTX_TEX_LOCAL,
+                                                 CTX_TEX_GLOBAL, twant, tprev, tsp, ntsp, tth, ntt,
+                                                 n_old_tex + ntc, is_left, dft, fi)
+                    if not ok:
                         return s, BAD_VALUE, k
-                    for which in range(3):
-                        bit = DUP_SPLIT if which == 0 else (DUP_UPDATE if which == 1 else DUP_THIRD)
-                        prev = tprev_s if which == 0 else (tprev_u if which == 1 else tprev_t)
-                        if dup & bit:
-                            tgot[which] = prev
-                            continue
-                        want = ws if which == 0 else (wu if which == 1 else wt)
-                        arr = tth if which == 2 else tsp
-                        size = ntt if which == 2 else ntsp
-                        kind = INDEX_GLOBAL
-                        local = 0
-                        if enc:
-                            for i in range(size):
-                                if arr[i] == want:
-                                    kind = INDEX_LOCAL
-                                    local = i
-                                    break
-                        s, kind = _code(enc, buf, s, hists, CTX_TEX_TYPE, kind, 1)
-                        if kind == INDEX_LOCAL:
-                            s, local = _code(enc, buf, s, hists, CTX_TEX_LOCAL, local, 4)
-                            if local < 0 or local >= size:
-                                return s, BAD_VALUE, k
-                            tgot[which] = arr[local]
-                        elif kind == INDEX_GLOBAL:
-                            s, v = _code(enc, buf, s, hists, CTX_TEX_GLOBAL, want, 4)
-                            if v < 0 or v >= n_old_tex + ntc:
-                                return s, BAD_VALUE, k
-                            tgot[which] = v
-                        else:
-                            return s, BAD_VALUE, k
-                    if is_left:
-                        dft[fi, 0], dft[fi, 1] = tgot[0], tgot[1]
-                    else:
-                        dft[fi, 0], dft[fi, 1] = tgot[1], tgot[0]
-                    dft[fi, 2] = tgot[2]
-                    tprev_s, tprev_u, tprev_t = tgot[0], tgot[1], tgot[2]
             for i in range(n_moved):
                 f = moved[i]
                 corner = 0 if dface[f, 0] == sp else (1 if dface[f, 1] == sp else 2)
