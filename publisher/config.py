@@ -302,9 +302,10 @@ class HtmlSettings(_Section):
     stored ones (area-weighted face normals summed per vertex) over the whole level, so vertices of
     different segments or UV charts on the same grid point share one normal and borders and seams shade
     continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). It costs
-    decode time: 50-75 ms for a 400k-face level in headless Chromium on a busy 2-core machine, on top
-    of meshopt's 15-35 ms. "stored": the scan's own normals are carried (8-bit octahedral), or the
-    computed ones when it has none: the choice when opening speed matters more than size."""
+    decode time: the column's 400k-face level decodes in 37 ms instead of 17 ms in headless Chromium
+    (the normals alone 50-75 ms when the 2-core machine is busy). "stored": the scan's own normals are
+    carried (8-bit octahedral), or the computed ones when it has none: the choice when opening speed
+    matters more than size."""
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True
