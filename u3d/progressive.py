@@ -447,6 +447,26 @@ def _base_tex(base_faces, base_wedges, wvert, wptr, wuv):  # pragma: no cover - 
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _difference(enc, buf, s, hists, ctx_signs, ctx_first, signs, mags, n, iq, pred, out):  # pragma: no cover
+    """Code a quantised difference of n components both ways: its sign bits (bit c: component c
+    is negative), then each magnitude in context ctx_first + c. mags (n,) int64 holds the
+    magnitudes to write (encoding) and gets the ones read; out[c] = pred[c] +/- float32(iq) *
+    magnitude, in float32 as the decoder computes it. Returns (state, ok)."""
+    s, signs = _code(enc, buf, s, hists, ctx_signs, signs, 1)
+    if signs < 0:
+        return s, False
+    for c in range(n):
+        s, mags[c] = _code(enc, buf, s, hists, ctx_first + c, mags[c], 4)
+        if mags[c] < 0:
+            return s, False
+        r = np.float32(iq) * np.float32(mags[c])
+        if signs & (1 << c):
+            r = -r
+        out[c] = r + pred[c]
+    return s, True
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _new_face_attributes(enc, buf, s, hists, ctx_dup, ctx_type, ctx_local, ctx_global, want, prev,
                          split_set, n_split, third_set, n_third, count, is_left, out, fi):  # pragma: no cover
     """Code the colour or texcoord indices of new face fi at its split, new and third corners, both ways.
@@ -535,7 +555,6 @@ def _updates(enc, buf, s, hists, start, end, iq,
     """
     n = dpos.shape[0]
     cap_faces = dface.shape[0]
-    fiq = np.float32(iq)
     bset = np.empty(64, np.int64)
     cset = np.empty(256, np.int64)
     leftset = np.full(n, -1, np.int64)
@@ -630,17 +649,10 @@ def _updates(enc, buf, s, hists, start, end, iq,
                         cm[c] = np.int64(abs(best))
                         if best < 0:
                             csigns |= 1 << c
-                s, csigns = _code(enc, buf, s, hists, CTX_DIFFUSE_SIGNS, csigns, 1)
-                if csigns < 0:
+                s, ok = _difference(enc, buf, s, hists, CTX_DIFFUSE_SIGNS, CTX_COLOR_R, csigns, cm, 4, ciq, cpred,
+                                    dcol[n_old_col + j])
+                if not ok:
                     return s, BAD_VALUE, k
-                for c in range(4):
-                    s, cm[c] = _code(enc, buf, s, hists, CTX_COLOR_R + c, cm[c], 4)
-                    if cm[c] < 0:
-                        return s, BAD_VALUE, k
-                    r = np.float32(ciq) * np.float32(cm[c])
-                    if csigns & (1 << c):
-                        r = -r
-                    dcol[n_old_col + j, c] = r + cpred[c]
         # specular colours: none
         s, cnt = _code(enc, buf, s, hists, CTX_NEW_SPECULAR, 0, 2)
         if cnt != 0:
@@ -686,17 +698,10 @@ def _updates(enc, buf, s, hists, start, end, iq,
                         tm[c] = np.int64(abs(best))
                         if best < 0 and tm[c] > 0:
                             tsigns |= 1 << c
-                s, tsigns = _code(enc, buf, s, hists, CTX_TEX_SIGNS, tsigns, 1)
-                if tsigns < 0:
+                s, ok = _difference(enc, buf, s, hists, CTX_TEX_SIGNS, CTX_TEX_U, tsigns, tm, 4, tiq, tpred,
+                                    dtex[n_old_tex + j])
+                if not ok:
                     return s, BAD_VALUE, k
-                for c in range(4):
-                    s, tm[c] = _code(enc, buf, s, hists, CTX_TEX_U + c, tm[c], 4)
-                    if tm[c] < 0:
-                        return s, BAD_VALUE, k
-                    r = np.float32(tiq) * np.float32(tm[c])
-                    if tsigns & (1 << c):
-                        r = -r
-                    dtex[n_old_tex + j, c] = r + tpred[c]
         # 3. new faces
         n_new = new_ptr[k + 1] - new_ptr[k] if enc else 0
         s, n_new = _code(enc, buf, s, hists, CTX_NEW_FACES, n_new, 4)
@@ -1017,17 +1022,9 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 mags[a] = np.int64(q)
                 if d < 0 and mags[a] > 0:
                     signs |= 1 << a
-        s, signs = _code(enc, buf, s, hists, CTX_POS_SIGNS, signs, 1)
-        if signs < 0:
+        s, ok = _difference(enc, buf, s, hists, CTX_POS_SIGNS, CTX_POS_X, signs, mags, 3, iq, dpos[sp], dpos[k])
+        if not ok:
             return s, BAD_VALUE, k
-        for a in range(3):
-            s, mags[a] = _code(enc, buf, s, hists, CTX_POS_X + a, mags[a], 4)
-            if mags[a] < 0:
-                return s, BAD_VALUE, k
-            r = fiq * np.float32(mags[a])
-            if signs & (1 << a):
-                r = -r
-            dpos[k, a] = r + dpos[sp, a]
     return s, OK, end
 
 
