@@ -447,6 +447,17 @@ def _base_tex(base_faces, base_wedges, wvert, wptr, wuv):  # pragma: no cover - 
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _mean_of(table, rows, n, out):  # pragma: no cover - compiled
+    """out (4,) float32 = the mean of table[rows[:n]] (T, 4) float32, summed in float32 in
+    that order as the reference decoder does; zeros when n is 0 (the prediction of an update)."""
+    for c in range(4):
+        acc = np.float32(0.0)
+        for i in range(n):
+            acc = acc + table[rows[i], c]
+        out[c] = acc / np.float32(n) if n > 0 else np.float32(0.0)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _difference(enc, buf, s, hists, ctx_signs, ctx_first, signs, mags, n, iq, pred, out):  # pragma: no cover
     """Code a quantised difference of n components both ways: its sign bits (bit c: component c
     is negative), then each magnitude in context ctx_first + c. mags (n,) int64 holds the
@@ -611,14 +622,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
         # the colours at the split position (decreasing colour index)
         nsc = 0
         if colored:
-            if scol.shape[0] < nb_ + 1:
-                scol = np.empty(2 * nb_ + 8, np.int64)
-            for i in range(nb_):
-                f = bset[i]
-                for c in range(3):
-                    if dface[f, c] == sp:
-                        nsc = _set_insert_desc(scol, nsc, dfc[f, c])
-                        break
+            scol, nsc = _attr_set(scol, sp, head, pool_val, pool_next, dface, dfc)
         # 2. new diffuse colours: differences from the mean of the split position's colours
         n_old_col = ncol[0]
         s, ndc = _code(enc, buf, s, hists, CTX_NEW_DIFFUSE, 1 if colored else 0, 2)
@@ -627,11 +631,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
         if n_old_col + ndc > dcol.shape[0]:
             return s, TOO_MANY_FACES, k
         if ndc > 0:
-            for c in range(4):
-                acc = np.float32(0.0)
-                for i in range(nsc):
-                    acc = acc + dcol[scol[i], c]
-                cpred[c] = acc / np.float32(nsc) if nsc > 0 else np.float32(0.0)
+            _mean_of(dcol, scol, nsc, cpred)
             for j in range(ndc):
                 csigns = 0
                 if enc:
@@ -671,11 +671,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
         if enc and (s[3] >> 3) + 8 * (8 + 5 * ntc) + 64 > nbuf:
             return s, NO_ROOM, k
         if ntc > 0:
-            for c in range(4):
-                acc = np.float32(0.0)
-                for i in range(ntsp):
-                    acc = acc + dtex[tsp[i], c]
-                tpred[c] = acc / np.float32(ntsp) if ntsp > 0 else np.float32(0.0)
+            _mean_of(dtex, tsp, ntsp, tpred)
             for j in range(ntc):
                 tsigns = 0
                 if enc:
