@@ -113,7 +113,8 @@ def encode_pieces(a: dict, mesh_fn, *, normals=True, **kw) -> bytes:
     """The mesh cut into models of at most 0x3FFE vertices under one group (static indices; and,
     progressive, split positions in static contexts)."""
     mesh = mesh_fn(u3d.Mesh(a["positions"], a["faces"], a.get("normals") if normals else None, a.get("colors")))
-    models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan") for i, piece in enumerate(split_compact(mesh)))
+    pieces = split_compact(mesh) if mesh.n_positions > 0x3FFE else [mesh]  # as the PDF builder does
+    models = tuple(u3d.Model(f"scan-{i}", piece, "s", parent="scan") for i, piece in enumerate(pieces))
     scene = u3d.Scene((u3d.Group("scan"),) + models, (u3d.Shader("s", "m", vertex_colors="colors" in a),),
                       (u3d.Material("m"),))
     return u3d.encode(scene, **kw)
