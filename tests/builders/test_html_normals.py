@@ -1,7 +1,8 @@
 """html.normals: "computed" levels carry no NORMAL (the viewer computes them over the whole level, welding
 the parts' vertices by grid point), "stored" ones carry the mesh's; both pages draw the same picture of a
 smooth surface cut into three segments, with vertex colours and with a texture (UV seams), meshopt and
-Draco. Screenshots go to test-artifacts/html/normals-*.png.
+Draco; the normals the page computed are the area-weighted sums welded by grid point (numpy here), also
+for a level of 328k faces. Screenshots go to test-artifacts/html/normals-*.png.
 """
 
 from __future__ import annotations
@@ -23,12 +24,13 @@ from tests.builders.browser import canvas_pixels, model_fraction, open_page, sta
 from tests.builders.objects import SEGMENTS, box_project, checker_texture
 
 
-def bumpy_sphere(textured: bool) -> Mesh:
-    """A smooth closed surface (a sphere with gentle bumps, about 5k faces) in three segments by height
-    (borders cross many faces); textured: longitude/latitude UVs with a seam along one meridian."""
+def bumpy_sphere(textured: bool, subdivisions: int = 4) -> Mesh:
+    """A smooth closed surface (a sphere with gentle bumps, 20 * 4**subdivisions faces: about 5k by
+    default) in three segments by height (borders cross many faces); textured: longitude/latitude UVs
+    with a seam along one meridian."""
     import trimesh
 
-    sphere = trimesh.creation.icosphere(subdivisions=4)
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
     v = np.asarray(sphere.vertices, float)
     v *= (1.0 + 0.06 * np.sin(5 * v[:, 0]) * np.cos(4 * v[:, 1]) + 0.04 * np.sin(6 * v[:, 2]))[:, None]
     faces = np.asarray(sphere.faces, np.int32)
@@ -48,8 +50,8 @@ def bumpy_sphere(textured: bool) -> Mesh:
     return Mesh(vertices=v, faces=faces, labels=labels, uvs=uvs, texture=checker_texture(256))
 
 
-def sphere_publication(html: dict, textured: bool) -> Publication:
-    mesh = bumpy_sphere(textured)
+def sphere_publication(html: dict, textured: bool, subdivisions: int = 4) -> Publication:
+    mesh = bumpy_sphere(textured, subdivisions)
     return Publication(project=box_project(html), origin=np.zeros(3), segments=SEGMENTS,
                        views=standard_views(mesh, "z"), lods=(Lod("full", mesh, "original"),), deviation=())
 
@@ -114,3 +116,85 @@ def test_computed_and_stored_normals_draw_the_same_picture(browser, tmp_path, co
     # on average); normals summed per part (three's computeVertexNormals) differ by more along segment
     # borders and UV seams (0.03 % of the pixels on this mesh)
     assert diff.mean() < 0.5 and (diff > 3).mean() < 5e-5, (diff.mean(), (diff > 3).mean())
+
+
+_LEVEL_ARRAYS = """() => {
+    const bytes = (a) => {
+        const u8 = new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
+        let text = '';
+        for (let i = 0; i < u8.length; i += 0x8000) text += String.fromCharCode.apply(null, u8.subarray(i, i + 0x8000));
+        return btoa(text);
+    };
+    const viewer = window.heritageViewer;
+    return [...viewer.levels[viewer.current].meshes.values()].map(({ geometry }) => {
+        const position = geometry.attributes.position;
+        const grid = new Float64Array(position.count * 3);
+        for (let i = 0; i < position.count; i++) {
+            grid[3 * i] = position.getX(i); grid[3 * i + 1] = position.getY(i); grid[3 * i + 2] = position.getZ(i);
+        }
+        return { grid: bytes(grid), index: bytes(Uint32Array.from(geometry.index.array)),
+                 normal: bytes(geometry.attributes.normal.array) };
+    });
+}"""
+
+
+def _decoded(text: str, dtype) -> np.ndarray:
+    import base64
+
+    return np.frombuffer(base64.b64decode(text), dtype)
+
+
+def welded_normals(grids: list[np.ndarray], faces: list[np.ndarray]) -> list[np.ndarray]:
+    """What the viewer computes for a level: per part, (n, 3) float64 unit normals, each vertex's the
+    sum of the cross products (twice the area) of all faces of all parts around its grid point.
+
+    grids : per part (n, 3) float64 integral grid coordinates; faces : per part (m, 3) int64 indices
+    """
+    points = np.concatenate(grids)
+    starts = np.cumsum([0] + [len(g) for g in grids])
+    corners = np.concatenate([f + start for f, start in zip(faces, starts)])
+    tri = points[corners]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    _, point_of = np.unique(points, axis=0, return_inverse=True)
+    point_of = point_of.reshape(-1)
+    sums = np.zeros((point_of.max() + 1, 3))
+    for corner in range(3):
+        np.add.at(sums, point_of[corners[:, corner]], cross)
+    per_vertex = sums[point_of]
+    length = np.linalg.norm(per_vertex, axis=1, keepdims=True)
+    unit = np.divide(per_vertex, length, out=np.tile([0.0, 0.0, 1.0], (len(points), 1)), where=length > 0)
+    return [unit[a:b] for a, b in zip(starts[:-1], starts[1:])]
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize(("codec", "textured", "subdivisions"), [
+    ("meshopt", False, 4), ("meshopt", True, 4), ("draco", False, 4), ("draco", True, 4), ("meshopt", True, 7)],
+    ids=["meshopt-colours", "meshopt-texture", "draco-colours", "draco-texture", "meshopt-texture-328k"])
+def test_the_page_computes_area_weighted_normals_welded_by_grid_point(browser, tmp_path, codec, textured,
+                                                                      subdivisions):
+    files = build_html(sphere_publication({"codec": codec, "normals": "computed"}, textured, subdivisions))
+    path = tmp_path / "page.html"
+    path.write_bytes(files["test-column.html"])
+    context, watched = open_page(browser, path.as_uri())
+    wait_ready(watched.page, timeout=120_000)
+    meshes = watched.page.evaluate(_LEVEL_ARRAYS)
+    watched.assert_clean()
+    context.close()
+    grids = [_decoded(m["grid"], np.float64).reshape(-1, 3) for m in meshes]
+    faces = [_decoded(m["index"], np.uint32).reshape(-1, 3).astype(np.int64) for m in meshes]
+    assert len(meshes) == 3 and sum(len(f) for f in faces) == 20 * 4 ** subdivisions
+    assert all(np.array_equal(g, np.rint(g)) for g in grids)  # grid coordinates, as the GLB carries them
+    expected = welded_normals(grids, faces)
+    for mesh, want in zip(meshes, expected):
+        got = _decoded(mesh["normal"], np.float32).reshape(-1, 3)
+        assert got.shape == want.shape
+        assert np.abs(got - want).max() < 1e-5, np.abs(got - want).max()
+    # a seam or border vertex has copies in other parts or at other UVs: they share one normal
+    points = np.concatenate(grids)
+    normals = np.concatenate([_decoded(m["normal"], np.float32).reshape(-1, 3) for m in meshes])
+    _, point_of, copies = np.unique(points, axis=0, return_inverse=True, return_counts=True)
+    shared = copies[point_of.reshape(-1)] > 1
+    assert shared.sum() > 100
+    first = np.zeros((len(copies), 3), np.float32)
+    first[point_of.reshape(-1)[::-1]] = normals[::-1]
+    assert np.array_equal(normals[shared], first[point_of.reshape(-1)][shared])
