@@ -1,42 +1,43 @@
-// Starts the viewer of the single-file page. The viewer's code is gzip + base-128 text in the
-// non-executed block #hp-viewer: unpacked in memory and run as a blob: script (no network involved;
-// the page's Content-Security-Policy allows this script by its hash, and blob: scripts).
-// window.heritageBase128 is also how the viewer reads the model blocks.
+// Starts the viewer of the single-file page. The viewer's code is gzip bytes in the non-executed block
+// #hp-viewer: unpacked in memory and run as a blob: script (no network involved; the page's
+// Content-Security-Policy allows this script by its hash, and blob: scripts).
+// window.heritageOctets is also how the viewer reads the model blocks.
 (function () {
   function fail(text) {
     var box = document.getElementById('hp-message');
     if (box) { box.textContent = text; box.hidden = false; }
   }
-  // Base-128 text (publisher/builders/html/escape.py): 7 bits per character, most significant first;
-  // a character from 0x100 carries an escaped group (NUL, CR, "<", DEL) and the group after it, one
-  // from 0x300 an escaped last group.
-  var UNSAFE = [0x00, 0x0D, 0x3C, 0x7F];
-  function base128(text) {
-    var n = text.length, groups = n, i, c;
-    for (i = 0; i < n; i++) { c = text.charCodeAt(i); if (c >= 0x100 && c < 0x300) groups++; }
-    var out = new Uint8Array(Math.floor(groups * 7 / 8)), size = out.length;
-    var acc = 0, bits = 0, j = 0;
-    for (i = 0; i < n; i++) {
-      c = text.charCodeAt(i);
-      if (c < 0x80) {
-        acc = (acc << 7) | c; bits += 7;
-      } else if (c < 0x300) {
-        acc = (acc << 14) | (UNSAFE[(c - 0x100) >> 7] << 7) | (c & 0x7F); bits += 14;
-        if (bits >= 16) { bits -= 8; if (j < size) out[j++] = (acc >> bits) & 0xFF; }
-      } else {
-        acc = (acc << 7) | UNSAFE[c - 0x300]; bits += 7;
-      }
-      if (bits >= 8) { bits -= 8; if (j < size) out[j++] = (acc >> bits) & 0xFF; }
-      acc &= (1 << bits) - 1;
+  // Raw blocks (publisher/builders/html/octets.py): the page is windows-1252, so each byte is one
+  // character, bytes 0x80-0x9F the characters of HIGH; NUL, CR, "<" and ESC itself are written as ESC
+  // and the byte + 0x40.
+  var HIGH = '\u20ac\u0081\u201a\u0192\u201e\u2026\u2020\u2021\u02c6\u2030\u0160\u2039\u0152\u008d\u017d\u008f' +
+    '\u0090\u2018\u2019\u201c\u201d\u2022\u2013\u2014\u02dc\u2122\u0161\u203a\u0153\u009d\u017e\u0178';
+  var ESCAPE = 0x1b, SHIFT = 0x40;
+  var BYTE = new Int16Array(0x2123).fill(-1); // character code -> byte (-1: not a character of the page's)
+  for (var c = 0; c < 0x100; c++) if (c < 0x80 || c >= 0xa0) BYTE[c] = c;
+  for (var k = 0; k < HIGH.length; k++) BYTE[HIGH.charCodeAt(k)] = 0x80 + k;
+  function octets(text) {
+    var n = text.length, out = new Uint8Array(n), i = 0, j = 0, b;
+    while (i < n) {
+      b = BYTE[text.charCodeAt(i++)];
+      if (b === ESCAPE) b = BYTE[text.charCodeAt(i++)] - SHIFT;
+      if (!(b >= 0)) throw new Error('the page\'s data is damaged (was it saved again in another encoding?)');
+      out[j++] = b;
     }
-    return out;
+    return out.subarray(0, j);
   }
-  window.heritageBase128 = base128;
+  window.heritageOctets = octets;
   if (typeof DecompressionStream !== 'function') {
     fail('This browser is too old to unpack the 3D viewer: use a current Firefox, Chrome, Edge or Safari.');
     return;
   }
-  var bytes = base128(document.getElementById('hp-viewer').textContent);
+  var bytes;
+  try {
+    bytes = octets(document.getElementById('hp-viewer').textContent);
+  } catch (err) {
+    fail('The 3D viewer could not be unpacked: ' + err.message);
+    return;
+  }
   var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
   new Response(stream).blob().then(function (code) {
     var script = document.createElement('script');

@@ -1,9 +1,10 @@
 // Builds the viewer: the ES modules of templates/html/src bundled by esbuild into one classic script,
 // templates/html/dist/viewer.js (three.js from npm included), with the WebAssembly text files the
-// sources import (`import bytes from './x.wat'`) assembled by wabt and inlined as bytes; three's Draco
-// decoder is copied beside the bundle, for pages whose levels are Draco-compressed.
+// sources import (`import bytes from './x.wat'`) assembled by wabt and inlined as bytes; the page's
+// boot script and style sheet minified beside it (dist/boot.js, dist/viewer.css: the page carries them
+// uncompressed); three's Draco decoder copied beside it, for pages whose levels are Draco-compressed.
 // Run from the repository root: `npm run build`.
-import { copyFileSync, readFileSync } from 'node:fs';
+import { copyFileSync, readFileSync, writeFileSync } from 'node:fs';
 import * as esbuild from 'esbuild';
 import initWabt from 'wabt';
 
@@ -39,4 +40,9 @@ await esbuild.build({
   plugins: [webAssemblyText(await initWabt())],
   logLevel: 'warning',
 });
+for (const [name, loader] of [['boot.js', 'js'], ['viewer.css', 'css']]) {
+  const source = readFileSync(`templates/html/${name}`, 'utf8');
+  const { code } = await esbuild.transform(source, { loader, minify: true, legalComments: 'none', target: 'es2015' });
+  writeFileSync(`${DIST}/${name}`, code);
+}
 for (const name of ['draco_wasm_wrapper.js', 'draco_decoder.wasm']) copyFileSync(`${DRACO}/${name}`, `${DIST}/${name}`);

@@ -8,14 +8,13 @@ Screenshots go to test-artifacts/html/draco-*.png.
 from __future__ import annotations
 
 import gzip
-import re
 
 import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
 from publisher.builders.html.draco import DRACO, decoder_files
-from publisher.builders.html.escape import base128_bytes
+from publisher.builders.html.octets import page_blocks
 from publisher.builders.html.glb import glb_chunks
 from publisher.builders.html.glb_read import read_glb
 from publisher.builders.html.models import encode_lod
@@ -25,11 +24,8 @@ from tests.builders.browser import (ARTIFACTS, canvas_pixels, changed_fraction, 
                                     opened_deliverable, settle, state, wait_ready, write_files)
 from tests.builders.objects import PLINTH_EDGE, SEGMENTS, make_publication, three_boxes
 
-BLOCK = r'<script type="application/octet-stream" data-lod="([^"]+)">([^<]*)</script>'
-
-
-def _levels(html: str) -> dict[str, bytes]:
-    return {name: gzip.decompress(base128_bytes(text)) for name, text in re.findall(BLOCK, html)}
+def _levels(page: bytes) -> dict[str, bytes]:
+    return {attrs["data-lod"]: gzip.decompress(data) for attrs, data in page_blocks(page) if "data-lod" in attrs}
 
 
 def _grid_triangles(vertices, faces, lo, step):
@@ -103,10 +99,11 @@ def test_decoder_only_in_draco_pages():
     meshopt = build_html(make_publication({"codec": "meshopt"}))
     draco = build_html(make_publication({"codec": "draco"}))
     assert b"hp-draco-wasm" not in meshopt["test-column.html"] and "html/draco_decoder.js" not in meshopt
-    page = draco["test-column.html"].decode()
-    assert 'id="hp-draco-wasm"' in page and 'id="hp-draco-wrapper"' in page
-    wasm = re.search(r'id="hp-draco-wasm" data-encoding="gzip\+base128">([^<]*)<', page).group(1)
-    assert gzip.decompress(base128_bytes(wasm)) == decoder_files().wasm
+    page = draco["test-column.html"]
+    blocks = {attrs.get("id"): (attrs, data) for attrs, data in page_blocks(page)}
+    assert "hp-draco-wasm" in blocks and "hp-draco-wrapper" in blocks
+    attrs, wasm = blocks["hp-draco-wasm"]
+    assert attrs["data-encoding"] == "gzip+raw" and gzip.decompress(wasm) == decoder_files().wasm
     for name, glb in _levels(page).items():
         assert glb_chunks(glb)[0]["extensionsUsed"] == [DRACO], name
     assert '<script src="draco_decoder.js"></script>' in draco["html/index.html"].decode()

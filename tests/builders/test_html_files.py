@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
-from publisher.builders.html.escape import base128_bytes
 from publisher.builders.html import bundle as bundle_module
 from publisher.builders.html.escape import csp_hash, script_json
 from publisher.builders.html.glb import glb_chunks
 from publisher.builders.html.glb_read import read_glb
 from publisher.builders.html.models import choose_lods, log_spread, encode_lod
+from publisher.builders.html.octets import page_blocks
 from publisher.config import HtmlSettings
 from publisher.errors import ConfigError, StageError
 from publisher.model import Lod
@@ -30,9 +30,14 @@ def files(publication):
     return build_html(publication)
 
 
-def _payloads(html: str) -> dict[str, bytes]:
-    blocks = re.findall(r'<script type="application/octet-stream" data-lod="([^"]+)">([^<]*)</script>', html)
-    return {name: gzip.decompress(base128_bytes(text)) for name, text in blocks}
+def _payloads(page: bytes) -> dict[str, bytes]:
+    return {attrs["data-lod"]: gzip.decompress(data) for attrs, data in page_blocks(page) if "data-lod" in attrs}
+
+
+def _text(page: bytes) -> str:
+    """The single file without the contents of its octet-stream blocks: ASCII text, or a UnicodeDecodeError."""
+    return re.sub(rb'(<script type="application/octet-stream"[^>]*>).*?(</script>)', rb"\1\2", page,
+                  flags=re.S).decode("ascii")
 
 
 def test_files_and_names(files):
@@ -69,7 +74,7 @@ def test_glb_round_trip_one_node_per_segment(n, textured):
 
 
 def test_every_carried_level_is_in_the_page(files, publication):
-    payloads = _payloads(files["test-column.html"].decode())
+    payloads = _payloads(files["test-column.html"])
     assert list(payloads) == ["full", "d25", "d2"]
     for name, glb in payloads.items():
         parts = read_glb(glb)
@@ -79,7 +84,7 @@ def test_every_carried_level_is_in_the_page(files, publication):
 
 
 def test_user_text_is_escaped_everywhere(files):
-    html = files["test-column.html"].decode()
+    html = _text(files["test-column.html"])
     assert "<script>alert(1)</script>" not in html
     assert "Plinth </script>" not in html and "<b>&amp;" not in html
     assert "\u2028" not in html.split('id="hp-config">')[1].split("</script>")[0]
@@ -90,7 +95,7 @@ def test_user_text_is_escaped_everywhere(files):
 
 
 def test_csp_forbids_requests_and_hashes_the_inline_viewer(files):
-    html = files["test-column.html"].decode()
+    html = _text(files["test-column.html"])
     policy = re.search(r'http-equiv="Content-Security-Policy" content="([^"]+)"', html).group(1)
     policy = policy.replace("&#39;", "'")
     assert policy.startswith("default-src 'none'")
@@ -103,7 +108,7 @@ def test_csp_forbids_requests_and_hashes_the_inline_viewer(files):
 
 
 def test_licence_meta_and_no_download_link(files):
-    html = files["test-column.html"].decode()
+    html = _text(files["test-column.html"])
     assert '<meta name="dcterms.license" content="https://creativecommons.org/licenses/by/4.0/">' in html
     assert " download" not in html.split("<script")[0]
 
@@ -119,7 +124,7 @@ def test_email_zip_is_deterministic(files, publication):
 
 def test_uncompressed_payload_setting():
     files = build_html(make_publication({"compress_payload": False}))
-    config = json.loads(files["test-column.html"].decode().split('id="hp-config">')[1].split("</script>")[0])
+    config = json.loads(_text(files["test-column.html"]).split('id="hp-config">')[1].split("</script>")[0])
     assert {level["encoding"] for level in config["lods"]} == {"base64"}
 
 
@@ -145,3 +150,4 @@ def test_missing_bundle_says_how_to_build_it(monkeypatch, tmp_path, publication)
     monkeypatch.setattr(bundle_module, "resource_dir", lambda name: tmp_path)
     with pytest.raises(StageError, match=r"viewer bundle .* is missing: build it with `npm ci && npm run build`"):
         bundle_module.bundle_path()
+

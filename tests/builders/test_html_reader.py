@@ -86,7 +86,8 @@ def plain_page() -> tuple[str, bytes]:
 
 
 def _with_level(page: str, name: str, glb: bytes) -> str:
-    block = re.compile(rf'(<script type="application/octet-stream" data-lod="{name}">)[^<]*(</script>)')
+    block = re.compile(rf'(<script type="application/octet-stream" data-lod="{name}" data-encoding="base64">)'
+                       r'[^<]*(</script>)')
     assert block.search(page), name
     return block.sub(lambda m: m.group(1) + base64.b64encode(glb).decode() + m.group(2), page)
 

@@ -3,7 +3,8 @@ self-contained file) and ``<id>-email.zip`` (that file, zipped for e-mail gatewa
 
 Every level the page carries is a quantised GLB with one node per segment, its geometry compressed with
 meshopt or Draco (``html.codec``; a Draco page also carries Draco's decoder), put in the page as text
-(base-128 of gzip in the single file, base64 in the folder's model.js); the viewer (three.js bundled by
+(raw gzip bytes in the single file, a windows-1252 page: see :mod:`.octets`; base64 in the folder's
+model.js); the viewer (three.js bundled by
 esbuild, ``templates/html/src``) unpacks it in memory. The page makes no network request: a Content-Security-Policy forbids them.
 """
 
@@ -25,26 +26,27 @@ def model_script(payloads: list[Payload]) -> str:
     base64 text), which works from file:// where fetch() does not."""
     lines = ["window.HP_MODELS = window.HP_MODELS || {};"]
     for payload in payloads:
-        lines.append(f"window.HP_MODELS[{script_json(payload.name)}] = \"{payload.text}\";")
+        lines.append(f"window.HP_MODELS[{script_json(payload.name)}] = \"{payload.data.decode('ascii')}\";")
     return "\n".join(lines) + "\n"
 
 
 def draco_script(decoder: DracoDecoder, compress: bool) -> str:
     """``draco_decoder.js`` of the folder variant: Draco's wrapper (a classic script defining
     ``DracoDecoderModule``) and its wasm as base64 (of gzip when ``compress``) in ``window.HP_DRACO_WASM``."""
-    text, encoding = payload_text(decoder.wasm, compress, "base64")
+    data, encoding = payload_text(decoder.wasm, compress, "base64")
+    text = data.decode("ascii")
     return decoder.wrapper.rstrip() + "\n" + f"window.HP_DRACO_WASM = {{encoding: \"{encoding}\", text: \"{text}\"}};\n"
 
 
 def _inline_text(compress: bool) -> str:
-    """The single file's text encoding: base-128 (decoded by the boot script, which only the packed
-    page has), or base64."""
-    return "base128" if compress else "base64"
+    """The single file's block encoding: raw gzip bytes (decoded by the boot script, which only the
+    packed page has), or base64."""
+    return "raw" if compress else "base64"
 
 
 def _page_bytes(data: bytes, compress: bool) -> int:
     """What ``data`` weighs in the single file."""
-    return len(payload_text(data, compress, _inline_text(compress))[0].encode("utf-8"))
+    return len(payload_text(data, compress, _inline_text(compress))[0])
 
 
 def build_html(publication: Publication) -> dict[str, bytes]:
@@ -55,14 +57,14 @@ def build_html(publication: Publication) -> dict[str, bytes]:
     codec, glbs = encode_levels(lods, publication.segments, settings,
                                 lambda data: _page_bytes(data, settings.compress_payload))
     decoder = decoder_files() if codec == "draco" else None
-    inline, scripts = [], []  # base-128 in the single file's blocks; base64 in model.js's strings
+    inline, scripts = [], []  # raw bytes in the single file's blocks; base64 in model.js's strings
     compress = settings.compress_payload
     for lod, glb in zip(lods, glbs):  # payload_text's gzip is cached: each level is compressed once
         inline.append(Payload(lod.name, *payload_text(glb, compress, _inline_text(compress)), len(glb)))
         scripts.append(Payload(lod.name, *payload_text(glb, compress, "base64"), len(glb)))
     ident = publication.identifier
-    single = render_page(publication, lods, inline, viewer, single=True, decoder=decoder).encode("utf-8")
-    folder = render_page(publication, lods, scripts, viewer, single=False, decoder=decoder).encode("utf-8")
+    single = render_page(publication, lods, inline, viewer, single=True, decoder=decoder)
+    folder = render_page(publication, lods, scripts, viewer, single=False, decoder=decoder)
     files = {
         "html/index.html": folder,
         "html/viewer.js": viewer.encode("utf-8"),

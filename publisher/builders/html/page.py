@@ -1,10 +1,15 @@
 """The page: what the template is given, and the two variants (one self-contained file; a folder with
-classic scripts beside the page). Jinja2 with autoescape on and StrictUndefined."""
+classic scripts beside the page). Jinja2 with autoescape on and StrictUndefined.
+
+The folder's page is UTF-8. The single file is windows-1252 with raw binary blocks (:mod:`.octets`):
+the template renders each block as a marker, and :func:`.octets.page_bytes` writes the rest as ASCII
+(character references) and puts the blocks' bytes in."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from urllib.parse import quote
 
 import jinja2
 import numpy as np
@@ -16,8 +21,10 @@ from ...render import up_vector
 from ...resources import resource_dir
 from markupsafe import Markup
 
+from .bundle import boot_script, page_style
 from .draco import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
+from .octets import CHARSET, marker, page_bytes
 from .rights import licence_url, rights_lines
 
 __all__ = ["Payload", "page_config", "render_page", "csp"]
@@ -27,11 +34,12 @@ TEMPLATE = "html/page.html.j2"
 
 @dataclass(frozen=True)
 class Payload:
-    """One level's model data in the page: ``text`` in ``encoding``, "[gzip+]base128" (the single file's
-    blocks) or "[gzip+]base64" (model.js); ``glb_bytes`` the size of the GLB itself."""
+    """One level's model data in the page: ``data`` (page bytes) in ``encoding``, "gzip+raw" (the single
+    file's blocks, :mod:`.octets`) or "[gzip+]base64" (model.js; the single file without compression);
+    ``glb_bytes`` the size of the GLB itself."""
 
     name: str
-    text: str
+    data: bytes
     encoding: str
     glb_bytes: int
 
@@ -98,46 +106,70 @@ def _segment_view(segment: Segment) -> dict:
     r, g, b = (int(c) for c in segment.colour)
     return {"id": segment.id, "name": segment.name, "description": segment.description,
             "css_colour": f"#{r:02x}{g:02x}{b:02x}", "facts": [(k, v) for k, v in facts if v],
-            "links": [{"label": link.label, "href": link.href} for link in segment.links]}
+            "links": [{"label": link.label, "href": ascii_url(link.href)} for link in segment.links]}
+
+
+def ascii_url(href: str) -> str:
+    """``href`` with every non-ASCII character percent-encoded as UTF-8 (what a browser sends for it from
+    a UTF-8 page): a windows-1252 page would encode a query in windows-1252, so its links must be ASCII."""
+    return "".join(ch if ch.isascii() else quote(ch, safe="") for ch in href)
 
 
 @lru_cache(maxsize=2)
-def _viewer_block(viewer: str) -> str:
-    """The viewer's code as gzip + base-128 text (Zopfli takes about a second: once per process)."""
+def _viewer_block(viewer: str) -> bytes:
+    """The viewer's code as a raw block of gzip bytes (Zopfli takes about a second: once per process)."""
     return payload_text(viewer.encode("utf-8"), True)[0]
 
 
-def boot_script() -> str:
-    """The single file's only inline script: unpacks the gzip + base-128 viewer and runs it."""
-    return (resource_dir("templates") / "html" / "boot.js").read_text(encoding="utf-8")
+class _Blocks:
+    """The single file's binary blocks, each given to the template as a marker (see :mod:`.octets`)."""
+
+    def __init__(self) -> None:
+        self.data: list[bytes] = []
+
+    def add(self, data: bytes) -> Markup:
+        self.data.append(data)
+        return Markup(marker(len(self.data) - 1))
 
 
-def _decoder_blocks(decoder: DracoDecoder, packed: bool) -> list[dict]:
+def _decoder_blocks(decoder: DracoDecoder, packed: bool, blocks: _Blocks) -> list[dict]:
     """The Draco decoder as the single file's non-executed blocks: the wasm, and (when ``packed``) the
     wrapper's code, which the viewer runs as a blob: script; unpacked pages run it inline instead."""
     files = [("hp-draco-wasm", decoder.wasm)] + ([("hp-draco-wrapper", decoder.wrapper.encode())] if packed else [])
-    blocks = []
+    out = []
     for ident, data in files:
-        text, encoding = payload_text(data, packed, "base128" if packed else "base64")
-        blocks.append({"id": ident, "encoding": encoding, "text": Markup(text)})
-    return blocks
+        page_data, encoding = payload_text(data, packed, "raw" if packed else "base64")
+        out.append({"id": ident, "encoding": encoding, "text": blocks.add(page_data)})
+    return out
+
+
+def _ascii_script(code: str, what: str) -> str:
+    """``code`` for an inline script of the single file, which must be ASCII (see :mod:`.octets`)."""
+    if not code.isascii():
+        position = next(i for i, ch in enumerate(code) if not ch.isascii())
+        raise ValueError(f"{what}: character {position} ({code[position]!r}) is not ASCII")
+    return code
 
 
 def render_page(publication: Publication, lods: list[Lod], payloads: list[Payload], viewer: str, *,
-                single: bool, decoder: DracoDecoder | None = None) -> str:
-    """The HTML text: ``single`` inlines the payloads and the viewer (gzip + base-128 run by the boot
-    script when ``html.compress_payload``, else as plain inline code); otherwise the page loads
-    ``model.js`` and ``viewer.js`` from beside itself (classic scripts work from file://). ``decoder``:
-    the Draco decoder, when some level is Draco-compressed (inline, or ``draco_decoder.js`` beside the
-    folder's page)."""
+                single: bool, decoder: DracoDecoder | None = None) -> bytes:
+    """The HTML page: ``single`` inlines the payloads and the viewer (raw gzip blocks in a windows-1252
+    page, the viewer run by the boot script, when ``html.compress_payload``; else base64 blocks and the
+    viewer as plain inline code); otherwise a UTF-8 page that loads ``model.js`` and ``viewer.js`` from
+    beside itself (classic scripts work from file://). ``decoder``: the Draco decoder, when some level
+    is Draco-compressed (inline, or ``draco_decoder.js`` beside the folder's page)."""
     project = publication.project
     packed = single and project.html.compress_payload
+    blocks = _Blocks()
     inline = ([str(script_text(boot_script()))] if packed else [str(script_text(viewer))]) if single else []
     if single and decoder is not None and not packed:
         inline.insert(0, str(script_text(decoder.wrapper)))
+    if single:
+        inline = [_ascii_script(code, "an inline script") for code in inline]
     scripts = ["model.js"] + (["draco_decoder.js"] if decoder is not None else []) + ["viewer.js"]
     context = {
-        "lang": "en", "csp": csp(inline, external=not single, blob_scripts=packed),
+        "lang": "en", "charset": CHARSET if single else "utf-8", "style": Markup(page_style()),
+        "csp": csp(inline, external=not single, blob_scripts=packed),
         "generator": f"heritage-publisher {__version__}",
         "object": project.object, "rights": {"licence": project.object.licence,
                                              "licence_url": licence_url(project.object.licence)},
@@ -146,11 +178,13 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}
                  for lod in lods],
         "config_json": script_json(page_config(publication, lods, payloads)),
-        "payloads": [{"name": p.name, "text": Markup(p.text)} for p in payloads] if single else [],
+        "payloads": [{"name": p.name, "encoding": p.encoding, "text": blocks.add(p.data)} for p in payloads]
+        if single else [],
         "script_files": [] if single else scripts,
-        "decoder_blocks": _decoder_blocks(decoder, packed) if single and decoder is not None else [],
+        "decoder_blocks": _decoder_blocks(decoder, packed, blocks) if single and decoder is not None else [],
         "inline_scripts": [Markup(code) for code in inline],
-        "viewer_block": Markup(_viewer_block(viewer)) if packed else "",
+        "viewer_block": blocks.add(_viewer_block(viewer)) if packed else "",
     }
     template = _environment(str(resource_dir("templates"))).get_template(TEMPLATE)
-    return template.render(context)
+    text = template.render(context)
+    return page_bytes(text, blocks.data) if single else text.encode("utf-8")

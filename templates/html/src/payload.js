@@ -1,6 +1,7 @@
-// Model payloads carried by the page: base-128 text (of gzip bytes) in a non-executed
-// <script type="application/octet-stream"> block (single file; decoded by the boot script's
-// window.heritageBase128), or base64 text in window.HP_MODELS set by the classic script model.js
+// Model payloads carried by the page: gzip bytes almost as they are in a non-executed
+// <script type="application/octet-stream"> block of the windows-1252 single file (decoded by the boot
+// script's window.heritageOctets; publisher/builders/html/octets.py), base64 in such a block of a single
+// file without compression, or base64 text in window.HP_MODELS set by the classic script model.js
 // (folder). Nothing here makes a request: file:// pages may not fetch.
 
 /** Bytes of a base64 string (Uint8Array.fromBase64 where the browser has it). */
@@ -31,14 +32,15 @@ function payloadText(name) {
   throw new Error(`the model data of level "${name}" is missing (model.js not beside the page?)`);
 }
 
-/** The bytes of a level's text in `encoding` ("[gzip+]base128" or "[gzip+]base64"). */
+/** The bytes of a level's text in `encoding` ("gzip+raw" or "[gzip+]base64"). */
 function textBytes(text, encoding) {
-  if (!encoding.endsWith('base128')) return fromBase64(text);
-  if (typeof window.heritageBase128 !== 'function') throw new Error('the page lacks its base-128 decoder');
-  return window.heritageBase128(text);
+  if (encoding.endsWith('base64')) return fromBase64(text);
+  if (!encoding.endsWith('raw')) throw new Error(`unknown payload encoding ${encoding}`);
+  if (typeof window.heritageOctets !== 'function') throw new Error('the page lacks its raw block decoder');
+  return window.heritageOctets(text);
 }
 
-/** The bytes (Uint8Array) of `text` in `encoding` ("[gzip+]base128" or "[gzip+]base64"). */
+/** The bytes (Uint8Array) of `text` in `encoding` ("gzip+raw" or "[gzip+]base64"). */
 export async function unpackText(text, encoding) {
   const bytes = textBytes(text, encoding);
   return encoding.startsWith('gzip+') ? gunzip(bytes) : bytes;
