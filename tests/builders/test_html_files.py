@@ -21,7 +21,7 @@ from publisher.builders.html.models import choose_lods, log_spread, encode_lod
 from publisher.builders.html.octets import page_blocks
 from publisher.config import HtmlSettings
 from publisher.errors import ConfigError, StageError
-from publisher.model import Lod
+from publisher.model import Lod, Mesh
 from tests.builders.objects import SEGMENTS, make_publication, three_boxes
 
 
@@ -150,4 +150,25 @@ def test_missing_bundle_says_how_to_build_it(monkeypatch, tmp_path, publication)
     monkeypatch.setattr(bundle_module, "resource_dir", lambda name: tmp_path)
     with pytest.raises(StageError, match=r"viewer bundle .* is missing: build it with `npm ci && npm run build`"):
         bundle_module.bundle_path()
+
+
+def test_colours_come_back_within_one_level():
+    """Vertex colours go through meshopt's COLOR filter (YCoCg, 8 bits): every channel of every vertex
+    within one level of the scan's, whatever the colours (random here)."""
+    n = 40
+    y, x = np.mgrid[0:n + 1, 0:n + 1]
+    vertices = np.column_stack([x.ravel(), y.ravel(), np.sin(x.ravel() / 5.0)]).astype(np.float64)
+    corner = (y[:-1, :-1] * (n + 1) + x[:-1, :-1]).ravel()
+    faces = np.concatenate([np.column_stack([corner, corner + 1, corner + n + 2]),
+                            np.column_stack([corner, corner + n + 2, corner + n + 1])]).astype(np.int32)
+    colors = np.random.default_rng(5).integers(0, 256, (len(vertices), 4)).astype(np.uint8)
+    mesh = Mesh(vertices=vertices, faces=faces, labels=np.zeros(len(faces), np.int32), colors=colors)
+    glb = encode_lod(Lod("x", mesh, "quadric"), SEGMENTS, HtmlSettings())
+    gltf, _ = glb_chunks(glb)
+    colour_view = gltf["accessors"][gltf["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"]]["bufferView"]
+    assert gltf["bufferViews"][colour_view]["extensions"]["KHR_meshopt_compression"]["filter"] == "COLOR"
+    (part,) = read_glb(glb)
+    source = np.rint(part.vertices[:, :2]).astype(int) @ np.array([1, n + 1])  # the grid's vertex numbers
+    error = np.abs(part.colors.astype(int) - colors[source, :3].astype(int))
+    assert error.max() <= 1 and error.mean() < 0.5
 
