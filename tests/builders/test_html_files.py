@@ -172,3 +172,18 @@ def test_colours_come_back_within_one_level():
     error = np.abs(part.colors.astype(int) - colors[source, :3].astype(int))
     assert error.max() <= 1 and error.mean() < 0.5
 
+
+def test_texture_is_a_progressive_jpeg_of_the_baseline_pixels():
+    from PIL import Image
+
+    from publisher.builders.html.models import encode_texture
+    from tests.builders.objects import checker_texture
+
+    texture = checker_texture(512)
+    jpeg = encode_texture(texture, 256, 85).data
+    assert b"\xff\xc2" in jpeg and b"\xff\xc0" not in jpeg  # SOF2 (progressive DCT), no SOF0 (baseline)
+    baseline = io.BytesIO()
+    Image.open(io.BytesIO(jpeg)).load()
+    image = Image.fromarray(np.asarray(texture.image)[..., :3]).resize((256, 128), Image.Resampling.LANCZOS)
+    image.save(baseline, format="JPEG", quality=85, optimize=True, progressive=False)
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(jpeg))), np.asarray(Image.open(baseline)))
