@@ -38,8 +38,10 @@
     fail('The 3D viewer could not be unpacked: ' + err.message);
     return;
   }
-  var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
-  new Response(stream).blob().then(function (code) {
+  var stream = new DecompressionStream('gzip'), writer = stream.writable.getWriter();
+  writer.write(bytes).catch(function () {}); // in one write (see payload.js); failures reject the read
+  writer.close().catch(function () {});
+  new Response(stream.readable).blob().then(function (code) {
     var script = document.createElement('script');
     script.src = URL.createObjectURL(new Blob([code], { type: 'text/javascript' }));
     document.body.appendChild(script);

@@ -92,3 +92,29 @@ def test_gzip_is_standard_deterministic_and_no_larger_than_zlib():
     assert gzip.decompress(packed) == data and gzip_bytes(data) == packed
     assert packed[4:8] == b"\0\0\0\0"  # no time stamp
     assert len(packed) <= len(gzip.compress(data, compresslevel=9, mtime=0))
+
+
+@pytest.mark.browser
+def test_a_damaged_block_is_reported(tmp_path, browser):
+    """Bytes changed inside a level's gzip block (the page still parses): one clear message and one
+    console error, no uncaught rejection."""
+    import re
+
+    from publisher.builders.html import build_html
+    from tests.builders.browser import open_page
+    from tests.builders.objects import make_publication
+
+    page = build_html(make_publication())["test-column.html"]
+    block = re.search(rb'data-lod="d2" data-encoding="gzip\+raw">(.*?)</script>', page, re.S)
+    data = bytearray(octets_of(block.group(1)))
+    data[40:400] = bytes(b ^ 0x5A for b in data[40:400])  # past the gzip header: the deflate data
+    path = tmp_path / "damaged.html"
+    path.write_bytes(page[:block.start(1)] + octet_bytes(bytes(data)) + page[block.end(1):])
+    context, watched = open_page(browser, path.as_uri())
+    message = watched.page.locator("#hp-message")
+    message.wait_for(state="visible")
+    text = message.inner_text()
+    errors = list(watched.errors)
+    context.close()
+    assert text.startswith("The 3D model could not be shown: the page's model data is damaged"), text
+    assert len(errors) == 1 and "damaged" in errors[0], errors

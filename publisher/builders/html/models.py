@@ -68,7 +68,8 @@ def log_spread(face_counts: list[int], k: int) -> list[int]:
 def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
     """JPEG of ``texture`` whose longer edge is at most ``size`` pixels (Lanczos downscale; no metadata,
     so the bytes depend only on the pixels). Progressive: the same coefficients, so the same pixels as a
-    baseline JPEG, in 5 % fewer bytes (the Bali mask's 4096 px texture: 2.02 -> 1.92 MB)."""
+    baseline JPEG, in 4-5 % fewer bytes (the Bali mask's texture: 596 -> 573 kB at 2048 px), decoded
+    about 30 ms slower at 2048 px by Chromium's createImageBitmap (off the main thread)."""
     from PIL import Image
 
     image = Image.fromarray(np.asarray(texture.image)[..., :3])

@@ -19,8 +19,17 @@ export async function gunzip(bytes) {
   if (typeof DecompressionStream !== 'function') {
     throw new Error('this browser cannot unpack the model (no DecompressionStream): use a current browser');
   }
-  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
-  return new Uint8Array(await new Response(stream).arrayBuffer());
+  const stream = new DecompressionStream('gzip');
+  // the whole input in one write: a Blob's stream would hand it over in 64 kB chunks, a task each, and
+  // every frame drawn meanwhile delays the next (the column's d30 on an idle page: 11-13 ms, not 15-34)
+  const writer = stream.writable.getWriter();
+  writer.write(bytes).catch(() => {}); // a failure also rejects the read below: reported there
+  writer.close().catch(() => {});
+  try {
+    return new Uint8Array(await new Response(stream.readable).arrayBuffer());
+  } catch (err) { // the browser says only "Failed to fetch"
+    throw new Error(`the page's model data is damaged: it does not unpack (${err.message})`);
+  }
 }
 
 /** The text of level `name`: from its octet-stream block, else from model.js. */
