@@ -97,35 +97,38 @@ def _or_bits(buf, pos, value, n):
 
 @_jit
 def _renormalise(buf, low, high, under, pos):
-    """Emit the settled bits of the new interval [low, high] (clause 10.3 scalings)."""
-    x = (high ^ low) & 0xFFFF
-    if x < 0x8000:  # E1/E2: the top n bits of low and high agree; emit them
-        n = _lead16(x)
+    """Emit the settled bits of the new interval [low, high] (clause 10.3 scalings).
+
+    Branch-free on the common path: the n agreeing top bits (E1/E2 scalings, n may be 0) leave at
+    once, and the m E3 scalings are counted from the bits of low and high instead of looped.
+    """
+    n = _lead16((high ^ low) & 0xFFFF)  # 0 when the top bits already differ
+    if under and n:  # the first settled bit releases the pending underflow bits (its inverse)
         bit = low >> 15
-        if bit:
-            _or_bits(buf, pos, 1, 1)
+        _or_bits(buf, pos, bit, 1)
         pos += 1
-        if under:  # the pending underflow bits, each the inverse of the first bit
-            if not bit:
-                k = under
-                q = pos
-                while k > 0:
-                    c = min(k, 16)
-                    _or_bits(buf, q, 0xFFFF, c)
-                    q += c
-                    k -= c
-            pos += under
-            under = 0
-        if n > 1:
-            _or_bits(buf, pos, _rev16(low) >> 1, n - 1)
-            pos += n - 1
-        low = (low << n) & 0xFFFF
-        high = ((high << n) & 0xFFFF) | ((1 << n) - 1)
-    while (low & 0x4000) and not (high & 0x4000):  # E3: the interval straddles the middle
-        low = (low & 0x3FFF) << 1
-        high = ((high & 0x3FFF) << 1) | 0x8001
-        under += 1
-    return low, high, under, pos
+        if not bit:
+            k = under
+            q = pos
+            while k > 0:
+                c = min(k, 16)
+                _or_bits(buf, q, 0xFFFF, c)
+                q += c
+                k -= c
+        pos += under
+        under = 0
+        _or_bits(buf, pos, _rev16(low) >> 1, n - 1)
+        pos += n - 1
+    else:  # the top n bits of low, most significant first
+        _or_bits(buf, pos, _rev16(low), n)
+        pos += n
+    low = (low << n) & 0xFFFF
+    high = ((high << n) & 0xFFFF) | ((1 << n) - 1)
+    # E3: the interval straddles the middle while low's next bit is 1 and high's is 0
+    m = _lead16(~(low & ~high) & 0x7FFF) - 1
+    low = (low << m) & 0x7FFF
+    high = ((high << m) & 0x7FFF) | 0x8000 | ((1 << m) - 1)
+    return low, high, under + m, pos
 
 
 @_jit
