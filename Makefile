@@ -14,9 +14,11 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-## The viewer bundle (three.js + the viewer's ES modules, one classic script, by esbuild; gitignored).
+## The viewer bundle (three.js + the viewer's ES modules, one classic script, by esbuild; the
+## normals' WebAssembly, the boot script and the CSS; all gitignored).
 BUNDLE := templates/html/dist/viewer.js
-$(BUNDLE): package.json package-lock.json $(wildcard templates/html/src/*.js)
+$(BUNDLE): package.json package-lock.json templates/html/build.mjs templates/html/boot.js \
+          templates/html/viewer.css $(wildcard templates/html/src/*.js templates/html/src/*.wat)
 	npm ci --no-audit --no-fund --loglevel=error
 	npm run --silent build
 

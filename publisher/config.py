@@ -302,8 +302,9 @@ class HtmlSettings(_Section):
     stored ones (area-weighted face normals summed per vertex) over the whole level, so vertices of
     different segments or UV charts on the same grid point share one normal and borders and seams shade
     continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). It costs
-    decode time: the column's 400k-face level decodes in 37 ms instead of 17 ms in headless Chromium
-    (the normals alone 50-75 ms when the 2-core machine is busy). "stored": the scan's own normals are
+    decode time (a small WebAssembly module does the sums): the column's 400k-face level decodes in
+    32 ms in headless Chromium on a busy 2-core machine, 14.5 ms of it the normals (17 ms with stored
+    normals on a quiet one). "stored": the scan's own normals are
     carried (8-bit octahedral), or the computed ones when it has none: the choice when opening speed
     matters more than size."""
     watermark: str = ""
