@@ -310,9 +310,9 @@ class HtmlSettings(_Section):
     watermark: str = ""
     """Optional text drawn over the model (e.g. "Preview - not for publication")."""
     compress_payload: bool = True
-    """Gzip each level's model data, and the single file's viewer script, and write them as base-128
-    text (unpacked in the page with DecompressionStream); off: plain base64 and an inline viewer, for
-    debugging."""
+    """Gzip each level's model data, and the single file's viewer script, and write the gzip bytes
+    almost raw in the single file's blocks (a windows-1252 page; unpacked with DecompressionStream);
+    off: plain base64 and an inline viewer, for debugging."""
 
     _power_of_two = field_validator("texture_size")(lambda cls, value: _check_power_of_two(value))
 
