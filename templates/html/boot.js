@@ -27,6 +27,12 @@
     return out.subarray(0, j);
   }
   window.heritageOctets = octets;
+  if (document.characterSet !== 'windows-1252') { // e.g. a web server that sends "charset=utf-8"
+    fail('This page was read as ' + document.characterSet + ' instead of windows-1252, so its 3D data ' +
+      'cannot be unpacked. Open the file from disk, serve it without a charset (or with ' +
+      'charset=windows-1252), or publish the html/ folder on the web server instead.');
+    return;
+  }
   if (typeof DecompressionStream !== 'function') {
     fail('This browser is too old to unpack the 3D viewer: use a current Firefox, Chrome, Edge or Safari.');
     return;

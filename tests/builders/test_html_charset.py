@@ -94,3 +94,35 @@ def test_chromium_shows_the_original_text(browser, built, variant):
     assert shown["link"] == ["Ссылка ↗", "https://example.org/%C3%BC?q=%C3%9F"]
     assert holder in shown["rights"] and "\u00b7" in shown["rights"]
     assert shown["config"]["title"] == TITLE and [s["name"] for s in shown["config"]["segments"]] == list(NAMES)
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("content_type", ["text/html", "text/html; charset=windows-1252",
+                                          "text/html; charset=utf-8"])
+def test_served_over_http_the_single_file_opens_or_names_the_charset(browser, built, content_type):
+    """A web server's charset header overrides the page's meta tag: without one (or with windows-1252)
+    the single file opens; with another the page says which encoding it was read in, and what to do."""
+    page_bytes = (built / "unicode-object.html").read_bytes()
+    context = browser.new_context()
+    # nothing leaves the machine: this one fictitious address is answered here, everything else refused
+    def answer(route):
+        if route.request.url != "http://museum.invalid/object.html":
+            return route.abort()
+        return route.fulfill(status=200, body=page_bytes, headers={"Content-Type": content_type})
+
+    context.route("**/*", answer)
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda err: errors.append(str(err)))
+    page.goto("http://museum.invalid/object.html")
+    if content_type.endswith("utf-8"):
+        message = page.locator("#hp-message")
+        message.wait_for(state="visible", timeout=20_000)
+        assert "read as UTF-8 instead of windows-1252" in message.text_content()
+        assert "html/ folder" in message.text_content()
+    else:
+        wait_ready(page)
+        assert page.evaluate("document.characterSet") == "windows-1252"
+        assert page.evaluate("document.title") == TITLE
+    context.close()
+    assert errors == []
