@@ -35,7 +35,8 @@ def morton_face_order(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     faces = np.asarray(faces, dtype=np.int64)
     if len(faces) == 0:
         return np.zeros(0, np.int64)
-    centroids = np.asarray(positions, dtype=np.float64)[faces].mean(axis=1)
+    p = np.asarray(positions, dtype=np.float64)
+    centroids = (p[faces[:, 0]] + p[faces[:, 1]] + p[faces[:, 2]]) / 3.0  # as .mean(axis=1), without (m, 3, 3)
     lo, hi = centroids.min(axis=0), centroids.max(axis=0)
     scale = (2**21 - 1) / np.maximum(hi - lo, 1e-300)
     q = np.floor((centroids - lo) * scale).astype(np.int64)
@@ -73,6 +74,24 @@ def _greedy_cuts(faces, n_vertices, limit):  # pragma: no cover - compiled
     return np.array(cuts, np.int64)
 
 
+@numba.njit(cache=True, nogil=True)
+def _first_use(flat, n_vertices):  # pragma: no cover - compiled
+    """(by_first, local): the distinct values of flat (k,) int64 (all below n_vertices) in the order
+    of their first use, and flat renumbered to their positions in it."""
+    local_of = np.full(n_vertices, -1, np.int64)
+    by_first = np.empty(flat.shape[0], np.int64)
+    local = np.empty(flat.shape[0], np.int64)
+    k = 0
+    for i in range(flat.shape[0]):
+        v = flat[i]
+        if local_of[v] < 0:
+            local_of[v] = k
+            by_first[k] = v
+            k += 1
+        local[i] = local_of[v]
+    return by_first[:k], local
+
+
 def piece_bounds(faces: np.ndarray, n_vertices: int, limit: int) -> np.ndarray:
     """(k + 1,) int64 face offsets: piece i is faces[b[i]:b[i + 1]], each using at most ``limit``
     distinct vertices (greedy over the faces in the order given)."""
@@ -92,19 +111,17 @@ def split_compact(mesh: Mesh, limit: int = 0x3FFE, *, reorder: bool = True) -> l
     Per-vertex arrays (normals, colours) follow their vertices; per-corner UVs their faces.
     """
     faces = np.asarray(mesh.faces, dtype=np.int64)
+    n = int(np.shape(mesh.positions)[0])
+    if faces.size and not (0 <= faces.min() and faces.max() < n):
+        raise IndexError(f"mesh.faces: a face index is outside 0 .. {n - 1} (the positions' rows)")
     order = morton_face_order(mesh.positions, faces) if reorder else np.arange(len(faces))
     faces = faces[order]
     uvs = None if mesh.uvs is None else np.asarray(mesh.uvs)[order]
-    bounds = piece_bounds(faces, int(np.shape(mesh.positions)[0]), limit)
+    bounds = piece_bounds(faces, n, limit)
     pieces = []
     for a, b in zip(bounds[:-1], bounds[1:]):
-        part = faces[a:b]
-        flat = part.ravel()
-        used, first = np.unique(flat, return_index=True)
-        by_first = used[np.argsort(first, kind="stable")]  # vertices in first-use order
-        local = np.empty(int(flat.max()) + 1, np.int64)
-        local[by_first] = np.arange(len(by_first))
+        by_first, local = _first_use(np.ascontiguousarray(faces[a:b]).ravel(), n)  # vertices in first-use order
         pick = lambda arr: None if arr is None else np.asarray(arr)[by_first]  # noqa: E731
-        pieces.append(Mesh(pick(mesh.positions), local[part], pick(mesh.normals), pick(mesh.colors),
+        pieces.append(Mesh(pick(mesh.positions), local.reshape(-1, 3), pick(mesh.normals), pick(mesh.colors),
                            None if uvs is None else uvs[a:b]))
     return pieces

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import u3d
 from u3d import layout
@@ -39,3 +40,11 @@ def test_runs_of_faces_keep_every_face():
     assert all(p.n_positions <= 60 for p in pieces) and len(pieces) > 1
     triangles = np.concatenate([p.positions[p.faces] for p in pieces])
     assert np.array_equal(triangles, mesh.positions[mesh.faces])
+
+
+@pytest.mark.parametrize("reorder", [True, False])
+@pytest.mark.parametrize("bad", [3, -1])
+def test_split_compact_refuses_face_indices_past_the_positions(reorder, bad):
+    mesh = u3d.Mesh(np.zeros((3, 3), np.float32), np.array([[0, 1, 2], [0, 2, bad]]))
+    with pytest.raises(IndexError, match="mesh.faces"):
+        split_compact(mesh, limit=60, reorder=reorder)
