@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 
+from .pieces import first_use
 from .scene import Mesh
 
 __all__ = ["power_of_two_step", "snap_positions", "snap_normals", "first_use_order"]
@@ -45,11 +46,8 @@ def first_use_order(mesh: Mesh) -> Mesh:
     neighbouring faces name nearby indices and the vertex arrays follow the surface."""
     faces = np.asarray(mesh.faces, dtype=np.int64)
     n = int(np.shape(mesh.positions)[0])
-    flat = faces.ravel()
-    first = np.full(n, flat.size, dtype=np.int64)
-    np.minimum.at(first, flat, np.arange(flat.size))
-    order = np.argsort(first, kind="stable")  # new -> old
-    rank = np.empty(n, dtype=np.int64)
-    rank[order] = np.arange(n)  # old -> new
+    used, local = first_use(faces, n)
+    unused = np.setdiff1d(np.arange(n), used, assume_unique=True)
+    order = np.concatenate([used, unused])  # new -> old
     pick = lambda a: None if a is None else np.asarray(a)[order]  # noqa: E731
-    return Mesh(pick(mesh.positions), rank[faces], pick(mesh.normals), pick(mesh.colors), mesh.uvs)
+    return Mesh(pick(mesh.positions), local, pick(mesh.normals), pick(mesh.colors), mesh.uvs)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .scene import Mesh
 
-__all__ = ["morton_face_order", "split_compact", "piece_bounds"]
+__all__ = ["morton_face_order", "split_compact", "piece_bounds", "first_use"]
 
 
 def _spread_bits(v: np.ndarray) -> np.ndarray:
@@ -92,6 +92,23 @@ def _first_use(flat, n_vertices):  # pragma: no cover - compiled
     return by_first[:k], local
 
 
+def _check_indices(faces: np.ndarray, n_vertices: int) -> None:
+    """IndexError naming mesh.faces unless every index is in 0 .. n_vertices - 1 (the numba passes
+    do not check bounds)."""
+    if faces.size and not (0 <= faces.min() and faces.max() < n_vertices):
+        raise IndexError(f"mesh.faces: a face index is outside 0 .. {n_vertices - 1} (the positions' rows)")
+
+
+def first_use(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """(used, local): the vertices faces (k, 3) use, (u,) int64 in the order of their first use, and
+    faces (k, 3) int64 renumbered to positions in it. Indices outside 0 .. n_vertices - 1 are an
+    IndexError naming mesh.faces."""
+    faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    _check_indices(faces, n_vertices)
+    used, local = _first_use(faces.ravel(), int(n_vertices))
+    return used, local.reshape(-1, 3)
+
+
 def piece_bounds(faces: np.ndarray, n_vertices: int, limit: int) -> np.ndarray:
     """(k + 1,) int64 face offsets: piece i is faces[b[i]:b[i + 1]], each using at most ``limit``
     distinct vertices (greedy over the faces in the order given)."""
@@ -112,16 +129,15 @@ def split_compact(mesh: Mesh, limit: int = 0x3FFE, *, reorder: bool = True) -> l
     """
     faces = np.asarray(mesh.faces, dtype=np.int64)
     n = int(np.shape(mesh.positions)[0])
-    if faces.size and not (0 <= faces.min() and faces.max() < n):
-        raise IndexError(f"mesh.faces: a face index is outside 0 .. {n - 1} (the positions' rows)")
+    _check_indices(faces, n)
     order = morton_face_order(mesh.positions, faces) if reorder else np.arange(len(faces))
     faces = faces[order]
     uvs = None if mesh.uvs is None else np.asarray(mesh.uvs)[order]
     bounds = piece_bounds(faces, n, limit)
     pieces = []
     for a, b in zip(bounds[:-1], bounds[1:]):
-        by_first, local = _first_use(np.ascontiguousarray(faces[a:b]).ravel(), n)  # vertices in first-use order
-        pick = lambda arr: None if arr is None else np.asarray(arr)[by_first]  # noqa: E731
-        pieces.append(Mesh(pick(mesh.positions), local.reshape(-1, 3), pick(mesh.normals), pick(mesh.colors),
+        used, local = first_use(faces[a:b], n)
+        pick = lambda arr: None if arr is None else np.asarray(arr)[used]  # noqa: E731
+        pieces.append(Mesh(pick(mesh.positions), local, pick(mesh.normals), pick(mesh.colors),
                            None if uvs is None else uvs[a:b]))
     return pieces
