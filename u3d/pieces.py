@@ -18,30 +18,58 @@ from .scene import Mesh
 __all__ = ["morton_face_order", "split_compact", "piece_bounds", "first_use"]
 
 
-def _spread_bits(v: np.ndarray) -> np.ndarray:
-    """(k,) uint64 with the low 21 bits of v spread to every third bit."""
-    v = v.astype(np.uint64) & np.uint64(0x1FFFFF)
-    for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
-                        (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
-        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+@numba.njit(cache=True, nogil=True, inline="always")
+def _spread_bits(v):  # pragma: no cover - compiled
+    """The low 21 bits of v (uint64) spread to every third bit."""
+    v &= np.uint64(0x1FFFFF)
+    v = (v | (v << np.uint64(32))) & np.uint64(0x1F00000000FFFF)
+    v = (v | (v << np.uint64(16))) & np.uint64(0x1F0000FF0000FF)
+    v = (v | (v << np.uint64(8))) & np.uint64(0x100F00F00F00F00F)
+    v = (v | (v << np.uint64(4))) & np.uint64(0x10C30C30C30C30C3)
+    v = (v | (v << np.uint64(2))) & np.uint64(0x1249249249249249)
     return v
+
+
+@numba.njit(cache=True, nogil=True)
+def _morton_codes(positions, faces):  # pragma: no cover - compiled
+    """(m,) uint64 Z-order codes of the faces' centroids, (p0 + p1 + p2) / 3 in float64, on a
+    grid of 2^21 steps per axis over their bounding box."""
+    m = faces.shape[0]
+    cen = np.empty((m, 3), np.float64)
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for f in range(m):
+        for a in range(3):
+            c = (np.float64(positions[faces[f, 0], a]) + np.float64(positions[faces[f, 1], a])
+                 + np.float64(positions[faces[f, 2], a])) / 3.0
+            cen[f, a] = c
+            lo[a] = min(lo[a], c)
+            hi[a] = max(hi[a], c)
+    scale = np.empty(3, np.float64)
+    for a in range(3):
+        scale[a] = (2**21 - 1) / max(hi[a] - lo[a], 1e-300)
+    codes = np.empty(m, np.uint64)
+    for f in range(m):
+        code = np.uint64(0)
+        for a in range(3):
+            q = np.uint64(np.int64(np.floor((cen[f, a] - lo[a]) * scale[a])))
+            code |= _spread_bits(q) << np.uint64(a)
+        codes[f] = code
+    return codes
 
 
 def morton_face_order(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(m,) int64 permutation of the faces along a Z-order curve of their centroids.
 
-    positions : (n, 3) float; faces : (m, 3) integer
+    positions : (n, 3) float32 or float64; faces : (m, 3) integer, every index a row of positions
     """
-    faces = np.asarray(faces, dtype=np.int64)
+    faces = np.ascontiguousarray(faces, dtype=np.int64)
     if len(faces) == 0:
         return np.zeros(0, np.int64)
-    p = np.asarray(positions, dtype=np.float64)
-    centroids = (p[faces[:, 0]] + p[faces[:, 1]] + p[faces[:, 2]]) / 3.0  # as .mean(axis=1), without (m, 3, 3)
-    lo, hi = centroids.min(axis=0), centroids.max(axis=0)
-    scale = (2**21 - 1) / np.maximum(hi - lo, 1e-300)
-    q = np.floor((centroids - lo) * scale).astype(np.int64)
-    code = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1)) | (_spread_bits(q[:, 2]) << np.uint64(2))
-    return np.argsort(code, kind="stable")
+    p = np.asarray(positions)
+    if p.dtype not in (np.float32, np.float64):
+        p = p.astype(np.float64)
+    return np.argsort(_morton_codes(np.ascontiguousarray(p), faces), kind="stable")
 
 
 @numba.njit(cache=True, nogil=True)

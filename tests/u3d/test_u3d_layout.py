@@ -7,7 +7,7 @@ import pytest
 
 import u3d
 from u3d import layout
-from u3d.pieces import split_compact
+from u3d.pieces import morton_face_order, split_compact
 from u3d_scenes import grid_mesh
 
 
@@ -48,3 +48,25 @@ def test_split_compact_refuses_face_indices_past_the_positions(reorder, bad):
     mesh = u3d.Mesh(np.zeros((3, 3), np.float32), np.array([[0, 1, 2], [0, 2, bad]]))
     with pytest.raises(IndexError, match="mesh.faces"):
         split_compact(mesh, limit=60, reorder=reorder)
+
+
+def _z_order_by_bits(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The Z-order of the face centroids, bit by bit in Python integers (the slow twin)."""
+    p = positions.astype(np.float64)
+    cen = (p[faces[:, 0]] + p[faces[:, 1]] + p[faces[:, 2]]) / 3.0
+    lo, hi = cen.min(axis=0), cen.max(axis=0)
+    q = np.floor((cen - lo) * ((2**21 - 1) / np.maximum(hi - lo, 1e-300))).astype(np.int64)
+    codes = [sum(((int(x) >> b) & 1) << (3 * b + a) for a, x in enumerate(row) for b in range(21)) for row in q]
+    return np.array(sorted(range(len(codes)), key=lambda f: (codes[f], f)))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_morton_face_order_is_the_z_order_of_the_centroids(dtype):
+    rng = np.random.default_rng(3)
+    positions = (rng.normal(size=(300, 3)) * [1.0, 20.0, 0.01]).astype(dtype)
+    faces = rng.integers(0, 300, size=(500, 3))
+    faces[7] = faces[3]  # equal centroids keep their face order
+    assert np.array_equal(morton_face_order(positions, faces), _z_order_by_bits(positions, faces))
+    flat = positions.copy()
+    flat[:, 2] = 0  # a zero extent on one axis
+    assert np.array_equal(morton_face_order(flat, faces), _z_order_by_bits(flat, faces))
