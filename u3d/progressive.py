@@ -608,12 +608,19 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 v = dface[f, c]
                 if v != sp:
                     nc = _set_insert_desc(cset, nc, v)
-        # the colours at the split position (decreasing colour index)
+        # the colours at the split position (decreasing colour index). Encoding, colour v is
+        # vertex v's and every corner at position p shows colour p (base corners index their
+        # position, new faces' corners are their positions, a moved corner takes the new colour
+        # k), so the set is {sp}, or empty while sp has no face, without walking the faces
         nsc = 0
         if colored:
-            nsc = _attr_set(scol, sp, head, pool_val, pool_next, dface, dfc)
-            if nsc < 0:
-                return s, TOO_MANY_FACES, k
+            if enc:
+                scol[0] = sp
+                nsc = 1 if nb_ > 0 else 0
+            else:
+                nsc = _attr_set(scol, sp, head, pool_val, pool_next, dface, dfc)
+                if nsc < 0:
+                    return s, TOO_MANY_FACES, k
         # 2. new diffuse colours: differences from the mean of the split position's colours
         n_old_col = ncol[0]
         s, ndc = _code(enc, buf, s, hists, CTX_NEW_DIFFUSE, 1 if colored else 0, 2)
@@ -898,9 +905,13 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 is_left = dface[fi, 0] == sp and dface[fi, 1] == k
                 t = dface[fi, 2]
                 if colored:
-                    nt = _attr_set(tcol, t, head, pool_val, pool_next, dface, dfc)
-                    if nt < 0:
-                        return s, TOO_MANY_FACES, k
+                    if enc:  # {t} or empty, as the split position's set above
+                        tcol[0] = t
+                        nt = 1 if head[t] != -1 else 0
+                    else:
+                        nt = _attr_set(tcol, t, head, pool_val, pool_next, dface, dfc)
+                        if nt < 0:
+                            return s, TOO_MANY_FACES, k
                     cwant[0], cwant[1], cwant[2] = sp, k, t  # colour v is vertex v's
                     s, ok = _new_face_attributes(enc, buf, s, hists, CTX_COLOR_DUP, CTX_COLOR_TYPE, CTX_COLOR_LOCAL,
                                                  CTX_COLOR_GLOBAL, cwant, cprev, scol, nsc, tcol, nt,
