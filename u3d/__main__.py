@@ -1,11 +1,12 @@
-"""``python -m u3d dump FILE``: list the blocks of a U3D file and their decoded fields."""
+"""``python -m u3d dump FILE``: list the blocks of a U3D file and their decoded fields, then what
+the file decodes to (exit code 1, and one line on stderr, when it does not)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from .dump import dump_lines
+from .dump import dump_lines, summary_lines
 from .errors import U3DError
 
 
@@ -19,6 +20,8 @@ def main(argv: list[str] | None = None) -> int:
         with open(args.file, "rb") as fh:
             data = fh.read()
         for line in dump_lines(data):
+            sys.stdout.write(line + "\n")
+        for line in summary_lines(data):
             sys.stdout.write(line + "\n")
     except (OSError, U3DError) as exc:
         sys.stderr.write(f"u3d: error: {args.file}: {exc}\n")

@@ -1,4 +1,8 @@
-"""Text listing of a U3D file's blocks and their decoded fields (``python -m u3d dump FILE``)."""
+"""Text listing of a U3D file's blocks and their decoded fields (``python -m u3d dump FILE``),
+then what the whole file decodes to: each mesh at its full resolution, each texture's image.
+
+The summary comes from :func:`u3d.decode`, so a stream that does not decode (a damaged
+progressive continuation, a file without a header) ends the listing with its DecodeError."""
 
 from __future__ import annotations
 
@@ -8,9 +12,10 @@ from typing import Iterator
 import numpy as np
 
 from .blocks import read_blocks
+from .reader import decode, image_size
 from .records import ModifierChain, UnknownBlock
 
-__all__ = ["dump_lines"]
+__all__ = ["dump_lines", "summary_lines"]
 
 _ARRAY_ROWS = 3  # rows of each array shown
 
@@ -55,3 +60,20 @@ def dump_lines(data: bytes) -> Iterator[str]:
     """One line per block and per field; arrays show their first rows."""
     for rec, offset in read_blocks(data):
         yield from _record_lines(rec, offset, 0)
+
+
+def summary_lines(data: bytes) -> Iterator[str]:
+    """What the file decodes to: one line per mesh (full resolution) and per texture.
+
+    Raises :class:`u3d.DecodeError` when the file does not decode."""
+    f = decode(data)
+    yield "decoded:"
+    for name, mesh in f.meshes.items():
+        c = mesh.counts
+        d = mesh.declaration
+        res = f" resolution {d.min_resolution}..{d.max_resolution}" if mesh.progressive else ""
+        yield (f"  mesh {name!r}: {c['positions']} positions, {c['faces']} faces, {c['normals']} normals,"
+               f" {c['diffuse']} diffuse colours, {c['texcoords']} texcoords{res}")
+    for name, texture in f.textures.items():
+        sizes = ", ".join(f"{w}x{h}" for w, h in (image_size(texture, i) for i in range(len(texture.images))))
+        yield f"  texture {name!r}: declared {texture.declaration.width}x{texture.declaration.height}, image {sizes}"

@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 
 import u3d
+import u3d.blocks
+from u3d_scenes import grid_mesh
 
 SCENES = Path(os.environ.get("U3D_REFERENCE_SCENES", "/nonexistent"))
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
@@ -71,6 +73,41 @@ def test_dump_command_reports_a_bad_file(tmp_path):
     run = subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
     assert run.returncode == 1
     assert "u3d: error:" in run.stderr and "at byte 0" in run.stderr
+
+
+def _dump(path):
+    return subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
+
+
+def test_dump_ends_with_what_the_file_decodes_to(tmp_path):
+    mesh = grid_mesh(12, normals=False, colors=True)
+    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
+    path = tmp_path / "grid.u3d"
+    path.write_bytes(u3d.encode(scene, progressive=u3d.Progressive(0.01)))
+    run = _dump(path)
+    assert run.returncode == 0, run.stderr
+    summary = run.stdout.split("decoded:\n", 1)[1]
+    assert summary.startswith(f"  mesh 'grid': {mesh.n_positions} positions, {mesh.n_faces} faces, 0 normals,"
+                              f" {mesh.n_positions} diffuse colours, 0 texcoords resolution ")
+    assert summary.rstrip().endswith(f"..{mesh.n_positions}")
+
+
+def test_dump_refuses_an_empty_file_and_a_damaged_progressive_stream(tmp_path):
+    empty = tmp_path / "empty.u3d"
+    empty.write_bytes(b"")
+    run = _dump(empty)
+    assert run.returncode == 1 and "does not start with a file header" in run.stderr
+    mesh = grid_mesh(30, normals=False, colors=True)
+    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
+    data = bytearray(u3d.encode(scene, progressive=u3d.Progressive(0.01)))
+    (_, at), = [(r, o) for r, o in u3d.blocks.read_blocks(bytes(data)) if type(r).__name__ == "ProgressiveMesh"]
+    data[at + 40: at + 72] = b"\xff" * 32  # inside the coded updates, the block framing intact
+    damaged = tmp_path / "damaged.u3d"
+    damaged.write_bytes(bytes(data))
+    run = _dump(damaged)
+    assert run.returncode == 1
+    assert run.stderr.count("\n") == 1 and "(progressive mesh 'grid'): update " in run.stderr
+    assert "ProgressiveMesh" in run.stdout and "decoded:" not in run.stdout
 
 
 def test_truncated_file_is_refused_with_the_offset(scene):
