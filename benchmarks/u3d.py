@@ -223,16 +223,18 @@ def main() -> None:
         sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
         rows.append((name, m, seconds, pml, step, len(data), sizes, prog_seconds, pieces_seconds))
     print(f"{'mesh':26} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
-          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} | {'pml flate':>9} (n,c) | "
+          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} {'vs pml':>7} | {'pml flate':>9} (n,c) | "
           + " ".join(f"{k:>12}" for k in rows[0][6]))
     for name, m, seconds, pml, step, raw, sizes, prog_seconds, pieces_seconds in rows:
         ps = f"{pml['seconds']:7.2f} {pml['seconds'] / seconds:7.0f}x" if pml else f"{'failed':>7} {'-':>8}"
         pf = f"{pml['flate']:9d} ({pml['normals']},{pml['colors']})" if pml else f"{'-':>9} (-,-)"
+        pv = f"{pml['seconds'] / pieces_seconds:6.0f}x" if pml else f"{'-':>7}"
         ratio = lambda s: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
         print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
-              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
+              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} {pv} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
     print("\nsizes: zlib level 6 bytes, and the ratio to pymeshlab's; (n,c) = normal and colour counts in"
-          " pymeshlab's file; pml step = its position inverse quantisation (quality 500)")
+          " pymeshlab's file; pml step = its position inverse quantisation (quality 500);\n'speed-up' is the"
+          " default base mesh's, 'vs pml' prog-pieces' (what the PDF builder writes) against pymeshlab's save")
 
 
 if __name__ == "__main__":
