@@ -1,5 +1,5 @@
 """``python -m u3d dump FILE``: list the blocks of a U3D file and their decoded fields, then what
-the file decodes to (exit code 1, and one line on stderr, when it does not)."""
+the file decodes to (exit code 2, and one line on stderr, when it cannot be read or decoded)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.stdout.write(line + "\n")
     except (OSError, U3DError) as exc:
         sys.stderr.write(f"u3d: error: {args.file}: {exc}\n")
-        return 1
+        return 2
     return 0
 
 

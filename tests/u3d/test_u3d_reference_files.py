@@ -71,7 +71,7 @@ def test_dump_command_reports_a_bad_file(tmp_path):
     path = tmp_path / "bad.u3d"
     path.write_bytes(b"\x55\x33\x44\x00" + b"\xff" * 10)
     run = subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
-    assert run.returncode == 1
+    assert run.returncode == 2
     assert "u3d: error:" in run.stderr and "at byte 0" in run.stderr
 
 
@@ -96,7 +96,7 @@ def test_dump_refuses_an_empty_file_and_a_damaged_progressive_stream(tmp_path):
     empty = tmp_path / "empty.u3d"
     empty.write_bytes(b"")
     run = _dump(empty)
-    assert run.returncode == 1 and "does not start with a file header" in run.stderr
+    assert run.returncode == 2 and "does not start with a file header" in run.stderr
     mesh = grid_mesh(30, normals=False, colors=True)
     scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
     data = bytearray(u3d.encode(scene, progressive=u3d.Progressive(0.01)))
@@ -105,7 +105,7 @@ def test_dump_refuses_an_empty_file_and_a_damaged_progressive_stream(tmp_path):
     damaged = tmp_path / "damaged.u3d"
     damaged.write_bytes(bytes(data))
     run = _dump(damaged)
-    assert run.returncode == 1
+    assert run.returncode == 2
     assert run.stderr.count("\n") == 1 and "(progressive mesh 'grid'): update " in run.stderr
     assert "ProgressiveMesh" in run.stdout and "decoded:" not in run.stdout
 
