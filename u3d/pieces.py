@@ -61,7 +61,8 @@ def _morton_codes(positions, faces):  # pragma: no cover - compiled
 def morton_face_order(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(m,) int64 permutation of the faces along a Z-order curve of their centroids.
 
-    positions : (n, 3) float32 or float64; faces : (m, 3) integer, every index a row of positions
+    positions : (n, 3) float32 or float64; faces : (m, 3) integer (an index outside the rows of
+    positions is an IndexError naming mesh.faces)
     """
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     if len(faces) == 0:
@@ -69,6 +70,7 @@ def morton_face_order(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
     p = np.asarray(positions)
     if p.dtype not in (np.float32, np.float64):
         p = p.astype(np.float64)
+    _check_indices(faces, len(p))
     return np.argsort(_morton_codes(np.ascontiguousarray(p), faces), kind="stable")
 
 

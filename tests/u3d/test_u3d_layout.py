@@ -70,3 +70,9 @@ def test_morton_face_order_is_the_z_order_of_the_centroids(dtype):
     flat = positions.copy()
     flat[:, 2] = 0  # a zero extent on one axis
     assert np.array_equal(morton_face_order(flat, faces), _z_order_by_bits(flat, faces))
+
+
+@pytest.mark.parametrize("bad", [3, -1])
+def test_morton_face_order_refuses_face_indices_past_the_positions(bad):
+    with pytest.raises(IndexError, match="mesh.faces"):
+        morton_face_order(np.zeros((3, 3), np.float32), np.array([[0, 1, 2], [0, 2, bad]]))
