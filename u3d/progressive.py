@@ -1026,6 +1026,52 @@ def _updates(enc, buf, s, hists, start, end, iq,
 
 
 @_jit
+def _wedges(vertex, ubits, vbits, n):  # pragma: no cover - compiled
+    """The wedges (distinct (vertex, UV) pairs) of the corners, numbered by vertex, then by U's and
+    V's float32 bits: the order of np.unique over (vertex, ubits, vbits) rows.
+
+    vertex (k,) int64 below n, ubits / vbits (k,) uint32: each corner's. Returns (corner_wedge (k,),
+    wvert (W,) each wedge's vertex, first (W,) a corner of each wedge, wptr (n + 1,): vertex v's
+    wedges are wptr[v] .. wptr[v + 1] - 1).
+    """
+    k = vertex.shape[0]
+    start = np.zeros(n + 1, np.int64)
+    for i in range(k):
+        start[vertex[i] + 1] += 1
+    for v in range(n):
+        start[v + 1] += start[v]
+    fill = start[:n].copy()
+    by_vertex = np.empty(k, np.int64)
+    for i in range(k):
+        by_vertex[fill[vertex[i]]] = i
+        fill[vertex[i]] += 1
+    corner_wedge = np.empty(k, np.int64)
+    wvert = np.empty(k, np.int64)
+    first = np.empty(k, np.int64)
+    wptr = np.zeros(n + 1, np.int64)
+    w = 0
+    for v in range(n):
+        a, b = start[v], start[v + 1]
+        for i in range(a + 1, b):  # insertion sort of the vertex's few corners by (U bits, V bits)
+            c = by_vertex[i]
+            j = i
+            while j > a and (ubits[by_vertex[j - 1]] > ubits[c]
+                             or (ubits[by_vertex[j - 1]] == ubits[c] and vbits[by_vertex[j - 1]] > vbits[c])):
+                by_vertex[j] = by_vertex[j - 1]
+                j -= 1
+            by_vertex[j] = c
+        for i in range(a, b):
+            c = by_vertex[i]
+            if i == a or ubits[c] != ubits[by_vertex[i - 1]] or vbits[c] != vbits[by_vertex[i - 1]]:
+                wvert[w] = v
+                first[w] = c
+                w += 1
+            corner_wedge[c] = w - 1
+        wptr[v + 1] = w
+    return corner_wedge, wvert[:w].copy(), first[:w].copy(), wptr
+
+
+@_jit
 def _init_sets(dface, nbf, head, pool_val, pool_next, free):  # pragma: no cover - compiled
     """The face sets of the base mesh's nbf faces (each face once per distinct corner)."""
     for f in range(nbf):
@@ -1175,15 +1221,11 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
             raise UVStepError(f"a UV of {np.abs(uv).max():g} is {np.abs(uv).max() / uv_step:.3g} steps of "
                               f"{uv_step:g}, past a U32 magnitude")
         # wedges: distinct (vertex, UV) pairs, numbered by vertex
-        bits = uv.view(np.uint32).reshape(m * 3, 2).astype(np.int64)
-        key = np.stack([fo.ravel(), bits[:, 0], bits[:, 1]], axis=1)
-        uniq, inv = np.unique(key, axis=0, return_inverse=True)
-        cw = np.ascontiguousarray(inv.reshape(m, 3).astype(np.int64))
-        wvert = np.ascontiguousarray(uniq[:, 0])
-        wuv = np.zeros((len(uniq), 4), np.float32)
-        wuv[:, :2] = uv.reshape(m * 3, 2)[np.unique(inv.ravel(), return_index=True)[1]]
-        wptr = np.zeros(n + 1, np.int64)
-        wptr[1:] = np.cumsum(np.bincount(wvert, minlength=n))
+        bits = uv.view(np.uint32).reshape(m * 3, 2)
+        corner_wedge, wvert, first, wptr = _wedges(fo.ravel(), bits[:, 0].copy(), bits[:, 1].copy(), n)
+        cw = corner_wedge.reshape(m, 3)
+        wuv = np.zeros((len(wvert), 4), np.float32)
+        wuv[:, :2] = uv.reshape(m * 3, 2)[first]
         base_wedges = np.ascontiguousarray(np.r_[cw[alive], cw[degenerate]])
         base_tex_faces = _base_tex(np.ascontiguousarray(base_faces), base_wedges, wvert, wptr, wuv)
         base_tex = wuv[: wptr[nb]].copy()
