@@ -421,6 +421,12 @@ def _tex_of(w, p, wvert, wptr, wuv):  # pragma: no cover - compiled
     return best
 
 
+@numba.njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _tex_at(w, p, wvert, wptr, wuv):  # pragma: no cover - compiled
+    """:func:`_tex_of`, with its common case (the corner at its own vertex) inlined."""
+    return w if wvert[w] == p else _tex_of(w, p, wvert, wptr, wuv)
+
+
 @_kernel
 def _attr_set(out, pos, head, pool_val, pool_next, dface, dattr):  # pragma: no cover - compiled
     """The size of out[:size]: the attribute indices dattr at the corners at position pos of its
@@ -659,9 +665,13 @@ def _updates(enc, buf, s, hists, start, end, iq,
         n_old_tex = ntex[0]
         ntsp = 0
         if textured:
-            ntsp = _attr_set(tsp, sp, head, pool_val, pool_next, dface, dft)
-            if ntsp < 0:
-                return s, TOO_MANY_FACES, k
+            if enc and wptr[sp + 1] - wptr[sp] == 1:  # every corner at sp shows a wedge of sp: its one
+                tsp[0] = wptr[sp]
+                ntsp = 1 if nb_ > 0 else 0
+            else:
+                ntsp = _attr_set(tsp, sp, head, pool_val, pool_next, dface, dft)
+                if ntsp < 0:
+                    return s, TOO_MANY_FACES, k
         ntc = (wptr[k + 1] - wptr[k]) if (enc and textured) else 0
         s, ntc = _code(enc, buf, s, hists, CTX_NEW_TEXCOORDS, ntc, 2)
         if ntc < 0 or (ntc > 0 and not textured):
@@ -862,7 +872,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
                     want = 0
                     kc = CHANGE
                     if enc:
-                        want = _tex_of(dwedge[f, corner], k, wvert, wptr, wuv)
+                        want = _tex_at(dwedge[f, corner], k, wvert, wptr, wuv)
                         if want < 0:
                             return s, BAD_VALUE, k
                         kc = KEEP if want == dft[f, corner] else CHANGE
@@ -919,14 +929,18 @@ def _updates(enc, buf, s, hists, start, end, iq,
                     if not ok:
                         return s, BAD_VALUE, k
                 if textured:
-                    ntt = _attr_set(tth, t, head, pool_val, pool_next, dface, dft)
-                    if ntt < 0:
-                        return s, TOO_MANY_FACES, k
+                    if enc and wptr[t + 1] - wptr[t] == 1:  # as the split position's set above
+                        tth[0] = wptr[t]
+                        ntt = 1 if head[t] != -1 else 0
+                    else:
+                        ntt = _attr_set(tth, t, head, pool_val, pool_next, dface, dft)
+                        if ntt < 0:
+                            return s, TOO_MANY_FACES, k
                     if enc:
                         cs, cn = (0, 1) if is_left else (1, 0)
-                        twant[0] = _tex_of(dwedge[fi, cs], sp, wvert, wptr, wuv)
-                        twant[1] = _tex_of(dwedge[fi, cn], k, wvert, wptr, wuv)
-                        twant[2] = _tex_of(dwedge[fi, 2], t, wvert, wptr, wuv)
+                        twant[0] = _tex_at(dwedge[fi, cs], sp, wvert, wptr, wuv)
+                        twant[1] = _tex_at(dwedge[fi, cn], k, wvert, wptr, wuv)
+                        twant[2] = _tex_at(dwedge[fi, 2], t, wvert, wptr, wuv)
                         if twant[0] < 0 or twant[1] < 0 or twant[2] < 0:
                             return s, BAD_VALUE, k
                     s, ok = _new_face_attributes(enc, buf, s, hists, CTX_TEX_DUP, CTX_TEX_TYPE, CTX_TEX_LOCAL,
