@@ -23,7 +23,8 @@ are coded on every core, see u3d.encode's threads).
 Textured meshes (``--textured`` for only these): the shared scans with UVs (per corner, no
 normals, no texture image: only mesh bytes), as a base mesh (snapped to the same power-of-two
 step) and progressive (positions on that step, UVs on u3d.Progressive's default uv_step, 2^-14,
-and on 2^-13).
+and on 2^-13), one model and cut into pieces as the PDF builder does; speeds of the base mesh
+and of the pieces, next to pymeshlab's save of the same mesh without UVs.
 """
 
 from __future__ import annotations
@@ -132,20 +133,28 @@ def textured_meshes():
                              uvs=np.asarray(m.visual.uv, np.float32)[faces])
 
 
-def textured_rows() -> None:
-    print(f"{'textured mesh':26} {'faces':>7} {'step':>9} | {'base':>9} {'prog 2^-14':>11} {'prog 2^-13':>11} {'ratio':>6}"
-          f" {'prog s':>7}")
+def textured_rows(tmp: Path, env: dict) -> None:
+    print(f"{'textured mesh':22} {'faces':>7} {'step':>9} | {'base f/s':>9} {'pieces f/s':>10} {'pml s':>6} {'vs pml':>7} |"
+          f" {'base':>9} {'prog 2^-14':>11} {'pieces':>9} {'prog 2^-13':>11} {'ratio':>6}")
     for name, mesh in textured_meshes():
+        m = len(mesh.faces)
         diag = float(np.linalg.norm(mesh.positions.max(axis=0) - mesh.positions.min(axis=0)))
         step = 2.0 ** np.floor(np.log2(diag / 2**14))  # the PDF's position_step auto
         scene = lambda mm: u3d.Scene((u3d.Model("scan", mm, "s"),), (u3d.Shader("s", "m"),), (u3d.Material("m"),))  # noqa: E731
-        base = u3d.encode(scene(layout.snap_positions(mesh, step)))
+        base = lambda: u3d.encode(scene(layout.snap_positions(mesh, step)))  # noqa: E731
         prog = lambda uv_step: u3d.encode(scene(mesh), progressive=u3d.Progressive(step, uv_step))  # noqa: E731
-        seconds = best_time(lambda: prog(2.0**-14))
-        sizes = [len(zlib.compress(d, 6)) for d in (base, prog(2.0**-14), prog(2.0**-13))]
-        print(f"{name:26} {len(mesh.faces):7d} {step:9.2e} | {sizes[0]:9d} {sizes[1]:11d} {sizes[2]:11d}"
-              f" {sizes[0] / sizes[1]:5.2f}x {seconds:7.3f}")
-    print("sizes: zlib level 6 bytes of the whole U3D file (no texture image)\n")
+        pieces = lambda: encode_pieces(dict(positions=mesh.positions, faces=mesh.faces), lambda _: mesh,  # noqa: E731
+                                       normals=False, progressive=u3d.Progressive(step))
+        base_s, pieces_s = best_time(base), best_time(pieces)
+        pml = pymeshlab_save(dict(positions=mesh.positions, faces=mesh.faces), tmp, env)  # its geometry-only save
+        ps = f"{pml['seconds']:6.2f} {pml['seconds'] / pieces_s:6.0f}x" if pml else f"{'-':>6} {'-':>7}"
+        sizes = [len(zlib.compress(d, 6)) for d in (base(), prog(2.0**-14), pieces(), prog(2.0**-13))]
+        print(f"{name:22} {m:7d} {step:9.2e} | {m / base_s:9.0f} {m / pieces_s:10.0f} {ps} | {sizes[0]:9d} {sizes[1]:11d}"
+              f" {sizes[2]:9d} {sizes[3]:11d} {sizes[0] / sizes[2]:5.2f}x")
+    print("f/s: faces per second, the base mesh (snapped to the step) and 'pieces' (progressive, UVs on 2^-14, cut into"
+          " models of < 0x3FFF vertices as the PDF builder does, on every core); 'pml s' is pymeshlab's save of the same"
+          " mesh without UVs (a lower bound on a textured save); sizes: zlib level 6 bytes of the whole U3D file (no"
+          " texture image); ratio: base / pieces\n")
 
 
 def best_time(fn, repeat: int = 3) -> float:
@@ -189,11 +198,11 @@ def main() -> None:
     args = parser.parse_args()
     encode_arrays(grid(8)[1])  # compile the kernels outside the timings
     encode_arrays(grid(8)[1], normals=False, progressive=u3d.Progressive(0.01))
-    textured_rows()
-    if args.textured:
-        return
     tmp = Path(tempfile.mkdtemp(prefix="u3d-bench-"))
     env = locale_env(tmp)
+    textured_rows(tmp, env)
+    if args.textured:
+        return
     rows = []
     for name, a in meshes(args.quick):
         m = len(a["faces"])
