@@ -1066,14 +1066,21 @@ def _wedges(vertex, ubits, vbits, n):  # pragma: no cover - compiled
     w = 0
     for v in range(n):
         a, b = start[v], start[v + 1]
-        for i in range(a + 1, b):  # insertion sort of the vertex's few corners by (U bits, V bits)
-            c = by_vertex[i]
-            j = i
-            while j > a and (ubits[by_vertex[j - 1]] > ubits[c]
-                             or (ubits[by_vertex[j - 1]] == ubits[c] and vbits[by_vertex[j - 1]] > vbits[c])):
-                by_vertex[j] = by_vertex[j - 1]
-                j -= 1
-            by_vertex[j] = c
+        if b - a > 32:  # a vertex of many corners (a fan): one sort of its (U bits, V bits) keys
+            keys = np.empty(b - a, np.uint64)
+            for i in range(a, b):
+                c = by_vertex[i]
+                keys[i - a] = (np.uint64(ubits[c]) << np.uint64(32)) | np.uint64(vbits[c])
+            by_vertex[a:b] = by_vertex[a:b][np.argsort(keys, kind="mergesort")]
+        else:  # insertion sort of the vertex's few corners by (U bits, V bits)
+            for i in range(a + 1, b):
+                c = by_vertex[i]
+                j = i
+                while j > a and (ubits[by_vertex[j - 1]] > ubits[c]
+                                 or (ubits[by_vertex[j - 1]] == ubits[c] and vbits[by_vertex[j - 1]] > vbits[c])):
+                    by_vertex[j] = by_vertex[j - 1]
+                    j -= 1
+                by_vertex[j] = c
         for i in range(a, b):
             c = by_vertex[i]
             if i == a or ubits[c] != ubits[by_vertex[i - 1]] or vbits[c] != vbits[by_vertex[i - 1]]:

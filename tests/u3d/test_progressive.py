@@ -329,3 +329,16 @@ def test_corrupt_updates_are_refused_with_the_offset():
     data[at : at + len(upd.updates)] = bytes(255 - b for b in upd.updates)
     with pytest.raises(u3d.DecodeError, match="progressive mesh 'part0'"):
         u3d.decode(bytes(data))
+
+
+@pytest.mark.parametrize("n_uvs", [1, 3, 200])
+def test_wedges_are_numbered_as_unique_rows_of_vertex_and_uv_bits(n_uvs):
+    rng = np.random.default_rng(n_uvs)
+    vertex = rng.integers(0, 50, 3000)
+    vertex[:600] = 7  # one vertex with many corners (a fan)
+    uv_bits = rng.integers(0, n_uvs, (3000, 2)).astype(np.uint32) * np.uint32(0x10001)
+    corner_wedge, wvert, first, wptr = prog._wedges(vertex, uv_bits[:, 0].copy(), uv_bits[:, 1].copy(), 60)
+    rows, inverse = np.unique(np.c_[vertex, uv_bits.astype(np.int64)], axis=0, return_inverse=True)
+    assert np.array_equal(corner_wedge, inverse.ravel()) and np.array_equal(wvert, rows[:, 0])
+    assert np.array_equal(np.c_[vertex, uv_bits][first], rows)
+    assert np.array_equal(wptr, np.r_[0, np.cumsum(np.bincount(wvert, minlength=60))])
