@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import u3d
-import u3d.blocks
+from u3d.blocks import read_blocks
+from u3d.records import ProgressiveMesh
 from u3d_scenes import grid_mesh
 
 SCENES = Path(os.environ.get("U3D_REFERENCE_SCENES", "/nonexistent"))
@@ -57,10 +58,16 @@ def test_shared_coloured_scan_round_trips():
     assert np.array_equal(got.faces, mesh.faces) and np.array_equal(got.colors, mesh.colors)
 
 
+def _dump(path):
+    return subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
+
+
 def test_dump_command_lists_blocks_and_fields(tmp_path, scene):
     path = tmp_path / "scene.u3d"
     path.write_bytes(u3d.encode(scene))
-    out = subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True, check=True).stdout
+    run = _dump(path)
+    assert run.returncode == 0, run.stderr
+    out = run.stdout
     assert out.startswith("@0 FileHeader\n")
     assert "  ModelNode\n    name = 'head'" in out
     assert "BaseMesh" in out and "corner_positions = int64[" in out
@@ -70,20 +77,21 @@ def test_dump_command_lists_blocks_and_fields(tmp_path, scene):
 def test_dump_command_reports_a_bad_file(tmp_path):
     path = tmp_path / "bad.u3d"
     path.write_bytes(b"\x55\x33\x44\x00" + b"\xff" * 10)
-    run = subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
+    run = _dump(path)
     assert run.returncode == 2
     assert "u3d: error:" in run.stderr and "at byte 0" in run.stderr
 
 
-def _dump(path):
-    return subprocess.run([sys.executable, "-m", "u3d", "dump", str(path)], capture_output=True, text=True)
+def _coloured_progressive_grid(k: int) -> tuple[u3d.Mesh, bytes]:
+    mesh = grid_mesh(k, normals=False, colors=True)
+    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
+    return mesh, u3d.encode(scene, progressive=u3d.Progressive(0.01))
 
 
 def test_dump_ends_with_what_the_file_decodes_to(tmp_path):
-    mesh = grid_mesh(12, normals=False, colors=True)
-    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
+    mesh, data = _coloured_progressive_grid(12)
     path = tmp_path / "grid.u3d"
-    path.write_bytes(u3d.encode(scene, progressive=u3d.Progressive(0.01)))
+    path.write_bytes(data)
     run = _dump(path)
     assert run.returncode == 0, run.stderr
     summary = run.stdout.split("decoded:\n", 1)[1]
@@ -97,10 +105,9 @@ def test_dump_refuses_an_empty_file_and_a_damaged_progressive_stream(tmp_path):
     empty.write_bytes(b"")
     run = _dump(empty)
     assert run.returncode == 2 and "does not start with a file header" in run.stderr
-    mesh = grid_mesh(30, normals=False, colors=True)
-    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
-    data = bytearray(u3d.encode(scene, progressive=u3d.Progressive(0.01)))
-    (_, at), = [(r, o) for r, o in u3d.blocks.read_blocks(bytes(data)) if type(r).__name__ == "ProgressiveMesh"]
+    _, encoded = _coloured_progressive_grid(30)
+    data = bytearray(encoded)
+    (at,) = [o for r, o in read_blocks(encoded) if isinstance(r, ProgressiveMesh)]
     data[at + 40: at + 72] = b"\xff" * 32  # inside the coded updates, the block framing intact
     damaged = tmp_path / "damaged.u3d"
     damaged.write_bytes(bytes(data))
