@@ -1,0 +1,122 @@
+"""The up-axis estimate's hit rate: every shared scan and the sample column in the 24 axis-aligned
+rotations (proper rotations: signed permutation matrices of determinant +1).
+
+    .venv/bin/python benchmarks/orientation.py     (SHARED_DATA=DIR: the shared scans' folder)
+
+Each rotated copy is estimated as ``publisher build`` with ``up_axis = "auto"`` would see it, with the
+scan's own format as the hint (so the format's convention is wrong in 20 of the 24 rotations, as it is for
+a file written the other way round). A hit is the axis used being the rotated true up axis (a fallback to
+the convention counts when it happens to be right); "confident wrong" is a wrong axis given above the
+confidence threshold, with no fallback and no warning.
+
+The true up axes are those of benchmarks/deliverables.py SCANS, except the church: its cloud's ground
+and tower stand along +Y (its SCANS entry says z, which lays the church on its side).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+sys.path.insert(0, str(ROOT))
+
+from publisher.ingest import read_scan  # noqa: E402
+from publisher.model import Mesh  # noqa: E402
+from publisher.orientation import AXES, CONFIDENT, estimate_up_axis  # noqa: E402
+from publisher.synthetic import fluted_column  # noqa: E402
+
+SHARED = Path(os.environ.get("SHARED_DATA", ROOT.parent / "shared" / "data"))
+"""The shared scans (``SHARED_DATA=/path/to/shared/data`` for a checkout elsewhere)."""
+# name, scan, true up axis, format hint
+SCANS = [
+    ("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply", "z"),
+    ("nefertiti", "nefertiti/nefertiti-lowres.obj", "y"),
+    ("demosthenes", "demosthenes/demosthenes-low-res.obj", "y"),
+    ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", "y"),
+    ("church (cloud)", "church_pointcloud/pc.ply", "y"),
+]
+
+
+def rotations() -> list[np.ndarray]:
+    """The 24 proper rotations that map axes onto axes, each (3, 3) float64, the identity first."""
+    out = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1, -1), repeat=3):
+            r = np.zeros((3, 3))
+            r[np.arange(3), perm] = signs
+            if np.linalg.det(r) > 0:
+                out.append(r)
+    return out
+
+
+def rotate(mesh: Mesh, r: np.ndarray) -> Mesh:
+    """``mesh`` turned by ``r`` (vertices and normals; a proper rotation keeps the winding)."""
+    normals = None if mesh.normals is None else mesh.normals @ r.T
+    return Mesh(vertices=mesh.vertices @ r.T, faces=mesh.faces, normals=normals)
+
+
+def rotated_axis(axis: str, r: np.ndarray) -> str:
+    """The signed axis ``axis`` becomes under ``r``."""
+    i = AXES.index(axis)
+    d = np.concatenate([np.eye(3), -np.eye(3)])[i] @ r.T
+    k = int(np.argmax(np.abs(d)))
+    return AXES[k if d[k] > 0 else k + 3]
+
+
+def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
+    """Estimate every rotation of ``mesh``: the row of the table."""
+    hits = fallbacks = wrong_sure = 0
+    confidences, seconds, misses = [], [], []
+    for r in rotations():
+        truth = rotated_axis(up, r)
+        turned = rotate(mesh, r)
+        start = time.perf_counter()
+        estimate = estimate_up_axis(turned, format_hint)
+        seconds.append(time.perf_counter() - start)
+        confidences.append(estimate.confidence)
+        hits += estimate.axis == truth
+        fallbacks += estimate.fallback
+        if estimate.axis != truth:
+            misses.append(f"{truth}->{estimate.axis}{'' if estimate.fallback else '!'}")
+            wrong_sure += not estimate.fallback
+    return {"scan": name, "up": up, "hits": hits, "fallbacks": fallbacks, "confident_wrong": wrong_sure,
+            "confidence": float(np.median(confidences)), "ms": 1000 * float(np.median(seconds)),
+            "misses": misses}
+
+
+def main() -> None:
+    rows = []
+    for name, path, up in SCANS:
+        file = SHARED / path
+        if not file.exists():
+            print(f"{name}: {file} is absent, skipped", file=sys.stderr)
+            continue
+        scan = read_scan(file)
+        rows.append(score(name, scan.mesh, up, scan.format))
+    rows.append(score("sample column (cloud)", fluted_column(), "z", "ply"))
+    header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "ms")
+    table = [header] + [(r["scan"], r["up"], f"{r['hits']}", f"{r['fallbacks']}", f"{r['confident_wrong']}",
+                         f"{r['confidence']:.2f}", f"{r['ms']:.0f}") for r in rows]
+    total = sum(r["hits"] for r in rows), 24 * len(rows)
+    table.append(("all", "", f"{total[0]} / {total[1]} ({100 * total[0] / total[1]:.1f} %)",
+                  f"{sum(r['fallbacks'] for r in rows)}", f"{sum(r['confident_wrong'] for r in rows)}", "", ""))
+    widths = [max(len(row[i]) for row in table) for i in range(len(header))]
+    print(f"Up-axis estimate, 24 rotations per scan (confidence threshold {CONFIDENT})\n")
+    print("| " + " | ".join(c.ljust(w) for c, w in zip(header, widths)) + " |")
+    print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    for row in table[1:]:
+        print("| " + " | ".join(c.ljust(w) for c, w in zip(row, widths)) + " |")
+    for r in rows:
+        if r["misses"]:
+            print(f"\n{r['scan']} misses (true->used, ! = confident): {', '.join(r['misses'])}")
+
+
+if __name__ == "__main__":
+    main()
