@@ -77,9 +77,9 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
     for r in rotations():
         truth = rotated_axis(up, r)
         turned = rotate(mesh, r)
-        start = time.perf_counter()
+        start = time.process_time()
         estimate = estimate_up_axis(turned, format_hint)
-        seconds.append(time.perf_counter() - start)
+        seconds.append(time.process_time() - start)
         confidences.append(estimate.confidence)
         hits += estimate.axis == truth
         fallbacks += estimate.fallback
@@ -89,6 +89,17 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
     return {"scan": name, "up": up, "hits": hits, "fallbacks": fallbacks, "confident_wrong": wrong_sure,
             "confidence": float(np.median(confidences)), "ms": 1000 * float(np.median(seconds)),
             "misses": misses}
+
+
+def million_faces() -> Mesh:
+    """An open tube of about a million faces (a 708 x 708 grid rolled up), for the timing."""
+    n = 708
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(0, 3, n))
+    vertices = np.stack([np.cos(u).ravel(), np.sin(u).ravel(), v.ravel()], 1)
+    i = np.arange(n * n).reshape(n, n)
+    a, b, c, d = i[:-1, :-1].ravel(), i[:-1, 1:].ravel(), i[1:, :-1].ravel(), i[1:, 1:].ravel()
+    faces = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)]).astype(np.int32)
+    return Mesh(vertices=vertices, faces=faces)
 
 
 def main() -> None:
@@ -101,7 +112,7 @@ def main() -> None:
         scan = read_scan(file)
         rows.append(score(name, scan.mesh, up, scan.format))
     rows.append(score("sample column (cloud)", fluted_column(), "z", "ply"))
-    header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "ms")
+    header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "CPU ms")
     table = [header] + [(r["scan"], r["up"], f"{r['hits']}", f"{r['fallbacks']}", f"{r['confident_wrong']}",
                          f"{r['confidence']:.2f}", f"{r['ms']:.0f}") for r in rows]
     total = sum(r["hits"] for r in rows), 24 * len(rows)
@@ -113,6 +124,10 @@ def main() -> None:
     print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
     for row in table[1:]:
         print("| " + " | ".join(c.ljust(w) for c, w in zip(row, widths)) + " |")
+    big = million_faces()
+    start = time.process_time()
+    estimate_up_axis(big, "ply")
+    print(f"\nA mesh of {big.n_faces:,} faces: {1000 * (time.process_time() - start):.0f} ms of CPU")
     for r in rows:
         if r["misses"]:
             print(f"\n{r['scan']} misses (true->used, ! = confident): {', '.join(r['misses'])}")

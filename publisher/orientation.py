@@ -48,6 +48,8 @@ CONFIDENT = 0.5
 
 SAMPLE = 60_000
 """Points the cues look at (area-weighted on a mesh's faces, or a subset of a cloud)."""
+_FACES = 4 * SAMPLE
+"""Faces of a larger mesh drawn (uniformly) to stand for it."""
 _SLAB = 0.03
 """Thickness of the extreme slabs, as a share of the extent along the axis."""
 _GRID = 24
@@ -96,53 +98,45 @@ def format_convention(format_hint: str | None) -> str:
 
 # ---------------------------------------------------------------------------------------------- sampling
 
-def surface_sample(mesh: Mesh, n: int = SAMPLE, seed: int = 0) -> tuple[np.ndarray, np.ndarray | None]:
-    """Points on the surface and their outward unit normals: ((k, 3) float64, (k, 3) float64 or None).
+def surface_sample(mesh: Mesh, n: int = SAMPLE, seed: int = 0
+                   ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """Points on the surface, their outward unit normals, and the hole vector.
 
-    A mesh: ``n`` area-weighted points on its faces with the face normals, flipped when the mesh is
-    oriented inwards (negative signed volume). A cloud: at most ``n`` of its points and their normals.
+    Returns (points (k, 3) float64, normals (k, 3) float64 or None, hole (3,) float64). A mesh: ``n``
+    area-weighted points on its faces with the face normals, flipped when the mesh winds inwards
+    (negative signed volume). A cloud: at most ``n`` of its points and their normals, and no hole.
+    A mesh of more than :data:`_FACES` faces is represented by that many of them drawn uniformly.
     The draws depend on the seed and the face areas only, so a rotated mesh gives the rotated sample.
+
+    The hole vector is the area vector that would close the mesh's holes, outward, over its total area:
+    the area vectors of a closed surface cancel and what is left over is minus the caps of its holes,
+    so it points out through the holes (down, for a scan open underneath); zero when closed.
     """
     rng = np.random.default_rng(seed)
     v = np.asarray(mesh.vertices, np.float64)
     if mesh.is_point_cloud:
         pick = np.sort(rng.choice(len(v), n, replace=False)) if len(v) > n else slice(None)
         normals = None if mesh.normals is None else np.asarray(mesh.normals[pick], np.float64)
-        return v[pick], normals
-    f = mesh.faces
-    a, b = v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]
+        return v[pick], normals, np.zeros(3)
+    faces = mesh.faces
+    if len(faces) > _FACES:                                     # a uniform subset stands for the whole
+        faces = faces[np.sort(rng.integers(0, len(faces), _FACES))]   # sorted: gathers stay local
+    corners = v[faces]                                          # (m, 3, 3)
+    a, b = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
     cross = np.cross(a, b)
-    area = np.linalg.norm(cross, axis=1)
-    if not area.sum() > 0:
-        return v, None
-    face = rng.choice(len(f), n, p=area / area.sum())
+    area = np.sqrt(np.einsum("ij,ij->i", cross, cross))
+    total = area.sum()
+    if not total > 0:
+        return v, None, np.zeros(3)
+    summed = cross.sum(0)
+    volume = np.einsum("ij,ij->", corners[:, 0], cross) - v.mean(0) @ summed    # about the centroid
+    outward = 1.0 if volume >= 0 else -1.0
+    face = np.minimum(np.searchsorted(np.cumsum(area), rng.random(n) * total), len(area) - 1)
     r = rng.random((n, 2))
     r[r.sum(1) > 1] = 1 - r[r.sum(1) > 1]
-    points = v[f[face, 0]] + a[face] * r[:, :1] + b[face] * r[:, 1:]
-    normals = cross[face] / np.maximum(area[face], 1e-300)[:, None]
-    return points, normals * _orientation(v, f, cross)
-
-
-def _orientation(v: np.ndarray, f: np.ndarray, cross: np.ndarray) -> float:
-    """+1 when the faces wind outwards (positive signed volume about the centroid), else -1."""
-    volume = np.einsum("ij,ij->", v[f[:, 0]] - v.mean(0), cross)
-    return 1.0 if volume >= 0 else -1.0
-
-
-def hole_vector(mesh: Mesh) -> np.ndarray:
-    """(3,) float64: the area vector that would close the mesh's holes, outward, over its total area.
-
-    The area vectors of a closed surface cancel; what is left over is minus the caps of its holes, so
-    this points out through the holes (down, for a scan open underneath). Zero for a closed mesh or a cloud.
-    """
-    if mesh.is_point_cloud:
-        return np.zeros(3)
-    v, f = np.asarray(mesh.vertices, np.float64), mesh.faces
-    cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-    total = np.linalg.norm(cross, axis=1).sum()
-    if not total > 0:
-        return np.zeros(3)
-    return -cross.sum(0) * _orientation(v, f, cross) / total
+    points = corners[face, 0] + a[face] * r[:, :1] + b[face] * r[:, 1:]
+    normals = cross[face] * (outward / np.maximum(area[face], 1e-300))[:, None]
+    return points, normals, -summed * outward / total
 
 
 # ---------------------------------------------------------------------------------------------- cues
@@ -172,8 +166,7 @@ def geometry_cues(points: np.ndarray, normals: np.ndarray | None, hole: np.ndarr
     """The geometric cues' (6,) scores per signed axis of :data:`AXES` (each antisymmetric: the score
     of -d is minus that of d).
 
-    points : (k, 3) surface sample; normals : (k, 3) outward unit normals or None; hole : (3,) from
-    :func:`hole_vector`.
+    points, normals, hole : from :func:`surface_sample`.
     """
     lo, hi = np.percentile(points, 0.5, axis=0), np.percentile(points, 99.5, axis=0)
     extent = np.maximum(hi - lo, 1e-300)
@@ -266,8 +259,8 @@ def estimate_up_axis(mesh: Mesh, format_hint: str | None = None, header_hints: S
         is the fallback; header_hints : comment lines of the file's header (:func:`read_header_hints`);
     georeferenced : the coordinates are georeferenced (Z up).
     """
-    points, normals = surface_sample(mesh)
-    cues = geometry_cues(points, normals, hole_vector(mesh))
+    points, normals, hole = surface_sample(mesh)
+    cues = geometry_cues(points, normals, hole)
     hints, said = hint_cues(format_hint, header_hints, georeferenced)
     weights = _CLOUD_WEIGHTS if mesh.is_point_cloud else _MESH_WEIGHTS
     weighted = {name: weights[name] * value for name, value in cues.items()}
