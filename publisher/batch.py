@@ -136,6 +136,8 @@ def is_current(project_path: Path, out: Path, options: BuildOptions) -> bool:
         budget = (doc.get("choices") or {}).get("budget")
         if budget:  # the budget chose these two; everything else must be as asked
             wanted["html"] = {**wanted["html"], "lods": budget["levels"], "texture_size": budget["texture_size"]}
+        if wanted.get("up_axis") == "auto":  # the build recorded the axis it estimated from these inputs
+            wanted["up_axis"] = (doc.get("parameters") or {}).get("up_axis")
         if doc.get("parameters") != json.loads(json.dumps(wanted)):
             return False
         listed = {entry["path"]: entry for entry in doc.get("inputs", [])}

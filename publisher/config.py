@@ -686,8 +686,10 @@ class Project(_Section):
     """The scan files (none when every segment has its own input file)."""
     units: Literal["m", "cm", "mm", "in", "ft", "unknown"] = "unknown"
     """Units of the scan's coordinates."""
-    up_axis: Literal["x", "y", "z", "-x", "-y", "-z"] = "z"
-    """The axis that points up in the scan."""
+    up_axis: Literal["auto", "x", "y", "z", "-x", "-y", "-z"] = "auto"
+    """The axis that points up in the scan; "auto" (the default) estimates it from the geometry once
+    after ingest (base, open side, normals, the file's hints) and keeps the format's convention, with a
+    warning, when unsure. A fixed axis is faster and cannot be wrong."""
     reconstruct: Reconstruction = Reconstruction()
     """Point cloud reconstruction settings."""
     segments: tuple[SegmentSpec, ...] = ()

@@ -23,6 +23,7 @@ from .ingest.fuse import fuse_scans
 from .lod_glb import encode_lod_glb
 from .manifest import MANIFEST, build_time, make_manifest
 from .model import Lod, Mesh, Scan, Segment
+from .orientation import resolve_up_axis
 from .output import write_outputs
 from .progress import Display, StageTiming
 from .publication import Publication
@@ -246,6 +247,7 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
         scan = fuse_scans([read_scan(path) for path in inputs], project_file=project_file, label_inputs=per_segment)
     with display.stage("reconstruct"):
         full, cloud, recon = surface_of(scan, project)
+        project = resolve_up_axis(project, full, scan)   # "auto" -> the estimated axis, for every later stage
     with display.stage("segment"):
         full, segments = segment_model(full, project, scan.origin, cloud, project_file)
     with display.stage("lods", total=len(project.lods.levels)) as step:

@@ -11,11 +11,13 @@ import json
 import math
 import os
 import re
+import warnings
 from pathlib import Path
 
 from pydantic import BaseModel
 
 from .config import DEFAULT_RATIOS, HtmlSettings, Lods, Outputs, Reconstruction, TextureSettings
+from .errors import PublisherWarning
 from .inspect import ScanFacts
 
 __all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis"]
@@ -36,9 +38,25 @@ def guess_units(diagonal: float) -> str:
     return "m" if diagonal < 100 else "unknown"
 
 
-def guess_up_axis(format: str) -> str:
-    """glTF mandates +Y up and OBJ exporters mostly follow it; survey formats and PLY are Z up."""
-    return "y" if format in ("gltf", "obj") else "z"
+def guess_up_axis(scan_path: Path) -> str:
+    """The starter's ``up_axis`` line and its comment: the axis estimated from the scan's geometry and
+    its file's hints, how sure the estimate is and why (unsure: the format's convention, and a warning)."""
+    from .ingest import read_scan
+    from .orientation import estimate_up_axis, read_header_hints
+
+    scan = read_scan(scan_path)
+    estimate = estimate_up_axis(scan.mesh, scan.format, read_header_hints(scan_path),
+                                georeferenced=bool(scan.origin.any()))
+    why = "; ".join(estimate.cues) or "no cue"
+    if estimate.fallback:
+        warnings.warn(f"{scan_path}: {estimate.summary()}; check up_axis in the project file",
+                      PublisherWarning, stacklevel=2)
+        said = (f"# Unsure (confidence {estimate.confidence:.2f}; the geometry suggests {estimate.estimated}: {why}),\n"
+                f"# so this is the {scan.format} convention. Check it with the page's rotate controls.\n")
+    else:
+        said = f"# Estimated from the scan: {estimate.axis}, confidence {estimate.confidence:.2f} ({why}).\n"
+    return ("# The axis that points up in the scan: x, y, z, -x, -y, -z, or \"auto\" (estimated at each build).\n"
+            + said + f"up_axis = {_toml(estimate.axis)}\n")
 
 
 def _toml(value) -> str:
@@ -105,9 +123,8 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
         + "".join(f"# {line}\n" for line in stats)
         + "\n# Units of the scan's coordinates: m, cm, mm, in, ft or unknown (guessed from the size).\n"
         f"units = {_toml(guess_units(facts.diagonal))}\n"
-        "# The axis that points up in the scan: x, y, z, -x, -y, -z (glTF and most OBJ files: y).\n"
-        f"up_axis = {_toml(guess_up_axis(facts.format))}\n"
-        "\n# The heritage object: shown on the title page and stored in every deliverable's metadata.\n"
+        + guess_up_axis(Path(scan_path))
+        + "\n# The heritage object: shown on the title page and stored in every deliverable's metadata.\n"
         "[object]\n"
         "# Title of the object.\n"
         f"title = {_toml(scan_path.stem.replace('_', ' '))}\n"

@@ -14,6 +14,7 @@ from ..config import AutoSegmentation, Project
 from ..ingest import read_scan, write_ply
 from ..ingest.fuse import fuse_scans
 from ..model import Mesh
+from ..orientation import resolve_up_axis
 from ..render import fit_camera, render
 from .assign import palette
 from .auto import Proposal, components, ransac_planes, region_growing
@@ -88,6 +89,7 @@ def run_proposal(project: Project, project_path: Path, display, method: str | No
         scan = fuse_scans([read_scan(p) for p in project.input_paths()], project_file=project_path)
     with display.stage("reconstruct"):
         full, _, _ = surface_of(scan, project)
+        project = resolve_up_axis(project, full, scan)
     with display.stage("propose"):
         proposal = propose(full, project.segmentation.auto, method)
     files = proposal_files(full, scan.origin, proposal, project_path.name, project.up_axis)
