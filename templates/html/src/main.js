@@ -10,6 +10,7 @@ import { Measure } from './measure.js';
 import { chooseLevel, demandedFaces, spherePixels } from './lod.js';
 import { saveScreenshot } from './screenshot.js';
 import { bindKeys } from './keys.js';
+import { Orientation } from './orient.js';
 
 const started = performance.now();
 
@@ -20,6 +21,10 @@ class Viewer {
     this.radius = config.radius;
     this.stage = new Stage($('#hp-stage'), { up: config.up });
     this.stage.canvas.setAttribute('aria-label', `3D view of ${config.title}`);
+    this.pivot = new THREE.Group(); // every level, turned by the orientation controls
+    this.stage.scene.add(this.pivot);
+    this.orientation = new Orientation(this.stage, this.pivot, this.centre,
+      { line: $('#hp-up-line'), status: $('#hp-orient-status') });
     this.levels = config.lods.map(() => null); // parsed levels, by index of config.lods
     this.loading = new Map();
     this.current = -1;
@@ -49,7 +54,7 @@ class Viewer {
         const unpacked = performance.now() - t0;
         const level = await parseLevel(buffer);
         level.root.visible = false;
-        this.stage.scene.add(level.root);
+        this.pivot.add(level.root);
         this.segments.attach(level);
         this.levels[index] = level;
         this.timings.levels[info.name] = {
@@ -108,6 +113,7 @@ class Viewer {
       loaded: this.config.lods.filter((_, i) => this.levels[i]).map((l) => l.name),
       shown: this.segments.shown(),
       distance: this.measure.distance,
+      upAxis: this.orientation.upAxis(),
       frames: this.stage.frames,
       timings: this.timings,
     };
@@ -132,6 +138,9 @@ function wire(viewer) {
     measureButton.setAttribute('aria-pressed', String(on));
     measure.setActive(on);
   });
+  $('#hp-tilt').addEventListener('click', () => viewer.orientation.rotate('horizontal'));
+  $('#hp-roll').addEventListener('click', () => viewer.orientation.rotate('view'));
+  $('#hp-orient-reset').addEventListener('click', () => viewer.orientation.reset());
   $('#hp-shot').addEventListener('click', () => saveScreenshot(viewer.stage, rightsLines(config), config.watermark, `${config.id}-view`));
 
   for (const item of $$('#hp-parts [data-segment]')) {
