@@ -115,7 +115,7 @@ def surface_sample(mesh: Mesh, n: int = SAMPLE, seed: int = 0
     rng = np.random.default_rng(seed)
     v = np.asarray(mesh.vertices, np.float64)
     if mesh.is_point_cloud:
-        pick = np.sort(rng.choice(len(v), n, replace=False)) if len(v) > n else slice(None)
+        pick = np.sort(rng.integers(0, len(v), n)) if len(v) > n else slice(None)
         normals = None if mesh.normals is None else np.asarray(mesh.normals[pick], np.float64)
         return v[pick], normals, np.zeros(3)
     faces = mesh.faces

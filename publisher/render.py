@@ -52,6 +52,9 @@ _FRONT = {"z": (0.0, -1.0, 0.0), "y": (0.0, 0.0, 1.0), "x": (0.0, 0.0, 1.0)}
 
 def up_vector(up_axis: str) -> np.ndarray:
     """(3,) float64 unit vector of a project's ``up_axis`` ("z", "-y", ...)."""
+    if up_axis not in ("x", "y", "z", "-x", "-y", "-z"):
+        raise ValueError(f"up_axis {up_axis!r} is not an axis (\"auto\" is resolved by "
+                         "publisher.orientation.resolve_up_axis after ingest)")
     sign = -1.0 if up_axis.startswith("-") else 1.0
     vector = np.zeros(3)
     vector["xyz".index(up_axis[-1])] = sign

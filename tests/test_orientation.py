@@ -14,6 +14,7 @@ from publisher.errors import PublisherWarning
 from publisher.ingest import read_scan
 from publisher.model import Mesh, Scan
 from publisher.orientation import AXES, estimate_up_axis, read_header_hints, resolve_up_axis
+from publisher.render import up_vector
 
 from tests.conftest import shared_scan
 
@@ -158,3 +159,27 @@ def test_shared_scans_every_way():
             hits += estimate.axis == truth
             cases += 1
     assert hits >= 0.9 * cases, f"{hits} of {cases}"
+
+
+def test_build_with_auto_records_the_estimated_axis(tmp_path):
+    """``publisher build`` with no up_axis (auto): the page, views and manifest use the estimated axis."""
+    import json
+
+    from publisher.ingest import write_ply
+    from tests.conftest import cli
+
+    r = rotations()[7]
+    truth = turned_axis("z", r)
+    scan = tmp_path / "statue.ply"
+    scan.write_bytes(write_ply(turned(lathe(STATUE), r)))
+    project = tmp_path / "publisher.toml"
+    project.write_text(f'units = "m"\n[object]\ntitle = "Statue"\nidentifier = "statue"\nlicence = "CC0-1.0"\n'
+                       f'[[inputs]]\npath = "{scan.name}"\n[pdf]\nenabled = false\n[texture]\nenabled = false\n'
+                       '[[lods.levels]]\nratio = 0.5\n')
+    result = cli("build", project, "-o", tmp_path / "out", "--json")
+    assert result.code == 0, result.err
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["parameters"]["up_axis"] == truth != "z"
+    page = (tmp_path / "out" / "statue.html").read_bytes().decode("latin-1")
+    config = json.loads(page.split('id="hp-config">', 1)[1].split("</script>", 1)[0])
+    assert config["up"] == up_vector(truth).tolist()
