@@ -7,7 +7,8 @@ Each rotated copy is estimated as ``publisher build`` with ``up_axis = "auto"`` 
 scan's own format as the hint (so the format's convention is wrong in 20 of the 24 rotations, as it is for
 a file written the other way round). A hit is the axis used being the rotated true up axis (a fallback to
 the convention counts when it happens to be right); "confident wrong" is a wrong axis given above the
-confidence threshold, with no fallback and no warning.
+confidence threshold, with no fallback and no warning. The last column is what the format's convention
+alone (the starter's guess before the estimate) gets right.
 
 The true up axes are those of benchmarks/deliverables.py SCANS, except the church: its cloud's ground
 and tower stand along +Y (its SCANS entry says z, which lays the church on its side).
@@ -29,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
-from publisher.orientation import AXES, CONFIDENT, estimate_up_axis  # noqa: E402
+from publisher.orientation import AXES, CONFIDENT, estimate_up_axis, format_convention  # noqa: E402
 from publisher.synthetic import fluted_column  # noqa: E402
 
 SHARED = Path(os.environ.get("SHARED_DATA", ROOT.parent / "shared" / "data"))
@@ -72,7 +73,7 @@ def rotated_axis(axis: str, r: np.ndarray) -> str:
 
 def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
     """Estimate every rotation of ``mesh``: the row of the table."""
-    hits = fallbacks = wrong_sure = 0
+    hits = fallbacks = wrong_sure = convention = 0
     confidences, seconds, misses = [], [], []
     for r in rotations():
         truth = rotated_axis(up, r)
@@ -82,12 +83,13 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
         seconds.append(time.process_time() - start)
         confidences.append(estimate.confidence)
         hits += estimate.axis == truth
+        convention += format_convention(format_hint) == truth
         fallbacks += estimate.fallback
         if estimate.axis != truth:
             misses.append(f"{truth}->{estimate.axis}{'' if estimate.fallback else '!'}")
             wrong_sure += not estimate.fallback
     return {"scan": name, "up": up, "hits": hits, "fallbacks": fallbacks, "confident_wrong": wrong_sure,
-            "confidence": float(np.median(confidences)), "ms": 1000 * float(np.median(seconds)),
+            "convention": convention, "confidence": float(np.median(confidences)), "ms": 1000 * float(np.median(seconds)),
             "misses": misses}
 
 
@@ -112,12 +114,18 @@ def main() -> None:
         scan = read_scan(file)
         rows.append(score(name, scan.mesh, up, scan.format))
     rows.append(score("sample column (cloud)", fluted_column(), "z", "ply"))
-    header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "CPU ms")
+    header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "CPU ms",
+              "format convention alone")
     table = [header] + [(r["scan"], r["up"], f"{r['hits']}", f"{r['fallbacks']}", f"{r['confident_wrong']}",
-                         f"{r['confidence']:.2f}", f"{r['ms']:.0f}") for r in rows]
-    total = sum(r["hits"] for r in rows), 24 * len(rows)
-    table.append(("all", "", f"{total[0]} / {total[1]} ({100 * total[0] / total[1]:.1f} %)",
-                  f"{sum(r['fallbacks'] for r in rows)}", f"{sum(r['confident_wrong'] for r in rows)}", "", ""))
+                         f"{r['confidence']:.2f}", f"{r['ms']:.0f}", f"{r['convention']}") for r in rows]
+    cases = 24 * len(rows)
+
+    def share(key: str) -> str:
+        total = sum(r[key] for r in rows)
+        return f"{total} / {cases} ({100 * total / cases:.1f} %)"
+
+    table.append(("all", "", share("hits"), f"{sum(r['fallbacks'] for r in rows)}",
+                  f"{sum(r['confident_wrong'] for r in rows)}", "", "", share("convention")))
     widths = [max(len(row[i]) for row in table) for i in range(len(header))]
     print(f"Up-axis estimate, 24 rotations per scan (confidence threshold {CONFIDENT})\n")
     print("| " + " | ".join(c.ljust(w) for c, w in zip(header, widths)) + " |")
