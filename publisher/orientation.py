@@ -192,7 +192,8 @@ def geometry_cues(points: np.ndarray, normals: np.ndarray | None, hole: np.ndarr
     return cues
 
 
-_HINT = re.compile(r"(?:\bup[\s_:=-]*(?:axis)?[\s:=]*([+-]?[xyz])\b)|(?:\b([+-]?[xyz])[\s_-]*up\b)", re.IGNORECASE)
+_HINT = re.compile(r"\bup(?:[\s_-]*axis)?[\s:=]*([+-]?[xyz])\b|(?<![\w+-])([+-]?[xyz])[\s_-]*up\b", re.IGNORECASE)
+"""An up axis said in words: "up_axis z", "up axis: -x", "UP=Y", "Z-up", "Y_UP", "-z up"."""
 
 
 def read_header_hints(path: str | Path) -> tuple[str, ...]:

@@ -13,7 +13,7 @@ from publisher.config import Project
 from publisher.errors import PublisherWarning
 from publisher.ingest import read_scan
 from publisher.model import Mesh, Scan
-from publisher.orientation import AXES, estimate_up_axis, read_header_hints, resolve_up_axis
+from publisher.orientation import AXES, estimate_up_axis, hint_cues, read_header_hints, resolve_up_axis
 from publisher.render import up_vector
 
 from tests.conftest import shared_scan
@@ -113,6 +113,14 @@ def test_header_comment_decides_when_the_shape_cannot(tmp_path):
     assert hints == ("exported by a scanner, up axis: -x",)
     estimate = estimate_up_axis(sphere(), "ply", hints)
     assert estimate.axis == "-x" and not estimate.fallback, estimate
+
+
+@pytest.mark.parametrize("line, axis", [("up_axis z", "z"), ("up axis: -x", "-x"), ("UP=Y", "y"), ("Z-up", "z"),
+                                        ("Y_UP", "y"), ("exported -z up", "-z"), ("made with setup x", None),
+                                        ("TextureFile up.png", None)])
+def test_header_phrases(line, axis):
+    score, said = hint_cues(None, [line], georeferenced=False)
+    assert (AXES[int(np.argmax(score))] if said else None) == axis, (line, score)
 
 
 def _project(up_axis: str | None = None) -> Project:
