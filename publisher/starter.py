@@ -52,7 +52,8 @@ def guess_up_axis(scan_path: Path) -> str:
         warnings.warn(f"{scan_path}: {estimate.summary()}; check up_axis in the project file",
                       PublisherWarning, stacklevel=2)
         said = (f"# Unsure (confidence {estimate.confidence:.2f}; the geometry suggests {estimate.estimated}: {why}),\n"
-                f"# so this is the {scan.format} convention. Check it with the page's rotate controls.\n")
+                f"# so this is the {'glTF' if scan.format == 'gltf' else scan.format.upper()} convention. Check it in the "
+                "page's \"Which way is up\" panel.\n")
     else:
         said = f"# Estimated from the scan: {estimate.axis}, confidence {estimate.confidence:.2f} ({why}).\n"
     return ("# The axis that points up in the scan: x, y, z, -x, -y, -z, or \"auto\" (estimated at each build).\n"
