@@ -191,3 +191,18 @@ def test_build_with_auto_records_the_estimated_axis(tmp_path):
     page = (tmp_path / "out" / "statue.html").read_bytes().decode("latin-1")
     config = json.loads(page.split('id="hp-config">', 1)[1].split("</script>", 1)[0])
     assert config["up"] == up_vector(truth).tolist()
+
+
+def test_init_writes_the_estimate_and_why(tmp_path):
+    from publisher.ingest import write_ply
+    from tests.conftest import cli
+
+    r = rotations()[13]
+    scan = tmp_path / "statue.ply"
+    scan.write_bytes(write_ply(turned(lathe(STATUE), r)))
+    result = cli("init", scan, "-o", tmp_path / "publisher.toml")
+    assert result.code == 0, result.err
+    lines = (tmp_path / "publisher.toml").read_text().splitlines()
+    at = lines.index(f'up_axis = "{turned_axis("z", r)}"')
+    assert lines[at - 1].startswith("# Estimated from the scan:") and "confidence" in lines[at - 1]
+    assert "holes facing" in lines[at - 1]
