@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 sys.path.insert(0, str(ROOT))
 
-from publisher.ingest import read_scan  # noqa: E402
-from publisher.model import Mesh  # noqa: E402
-from publisher.orientation import AXES, CONFIDENT, estimate_up_axis, format_convention  # noqa: E402
-from publisher.synthetic import fluted_column  # noqa: E402
+from publisher.ingest import read_scan
+from publisher.model import Mesh
+from publisher.orientation import AXES, CONFIDENT, estimate_up_axis, format_convention
+from publisher.synthetic import fluted_column
 
 SHARED = Path(os.environ.get("SHARED_DATA", ROOT.parent / "shared" / "data"))
 """The shared scans (``SHARED_DATA=/path/to/shared/data`` for a checkout elsewhere)."""

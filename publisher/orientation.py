@@ -23,18 +23,22 @@ faces takes a fraction of a second.
 
 from __future__ import annotations
 
-import dataclasses
 import re
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import ndimage
 
 from .errors import PublisherWarning
 from .model import Mesh
+
+if TYPE_CHECKING:
+    from .config import Project
+    from .model import Scan
 
 __all__ = ["AXES", "CONFIDENT", "UpEstimate", "estimate_up_axis", "format_convention", "read_header_hints",
            "resolve_up_axis"]
@@ -280,7 +284,7 @@ def estimate_up_axis(mesh: Mesh, format_hint: str | None = None, header_hints: S
                       scores=tuple(round(float(s), 4) for s in scores))
 
 
-def resolve_up_axis(project, mesh: Mesh, scan) -> "object":
+def resolve_up_axis(project: Project, mesh: Mesh, scan: Scan) -> Project:
     """``project`` with ``up_axis = "auto"`` replaced by the axis estimated from ``mesh`` (the full
     surface) and ``scan`` (its format, header and origin); any other value is returned unchanged.
     Warns (one line, what was seen) when the estimate is unsure and the format's convention is kept."""

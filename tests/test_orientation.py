@@ -15,7 +15,6 @@ from publisher.ingest import read_scan
 from publisher.model import Mesh, Scan
 from publisher.orientation import AXES, estimate_up_axis, hint_cues, read_header_hints, resolve_up_axis
 from publisher.render import up_vector
-
 from tests.conftest import shared_scan
 
 _DIRECTIONS = np.concatenate([np.eye(3), -np.eye(3)])

@@ -7,8 +7,16 @@ import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
-
-from tests.builders.browser import ARTIFACTS, canvas_pixels, changed_fraction, open_page, settle, state, wait_ready, write_files
+from tests.builders.browser import (
+    ARTIFACTS,
+    canvas_pixels,
+    changed_fraction,
+    open_page,
+    settle,
+    state,
+    wait_ready,
+    write_files,
+)
 
 pytestmark = pytest.mark.browser
 
