@@ -689,7 +689,7 @@ class Project(_Section):
     up_axis: Literal["auto", "x", "y", "z", "-x", "-y", "-z"] = "auto"
     """The axis that points up in the scan; "auto" (the default) estimates it from the geometry once
     after ingest (base, open side, normals, the file's hints) and keeps the format's convention, with a
-    warning, when unsure. A fixed axis is faster and cannot be wrong."""
+    warning, when unsure. A fixed axis skips the estimate and its warning."""
     reconstruct: Reconstruction = Reconstruction()
     """Point cloud reconstruction settings."""
     segments: tuple[SegmentSpec, ...] = ()
