@@ -93,6 +93,23 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
             "misses": misses}
 
 
+def small_tilts(name: str, mesh: Mesh, up: str, format_hint: str, degrees: float, n: int = 12) -> str:
+    """Hits, fallbacks and confident wrong answers over ``n`` random turns of ``degrees`` about random
+    axes (seeded): off-axis scans, which the 24 rotations do not cover."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(20)
+    hits = fallbacks = wrong = 0
+    for _ in range(n):
+        axis = rng.normal(size=3)
+        r = Rotation.from_rotvec(axis / np.linalg.norm(axis) * np.radians(degrees)).as_matrix()
+        estimate = estimate_up_axis(rotate(mesh, r), format_hint)
+        hits += estimate.axis == up
+        fallbacks += estimate.fallback
+        wrong += estimate.axis != up and not estimate.fallback
+    return f"{hits} / {fallbacks} / {wrong}"
+
+
 def million_faces() -> Mesh:
     """An open tube of about a million faces (a 708 x 708 grid rolled up), for the timing."""
     n = 708
@@ -105,7 +122,7 @@ def million_faces() -> Mesh:
 
 
 def main() -> None:
-    rows = []
+    rows, tilts = [], []
     for name, path, up in SCANS:
         file = SHARED / path
         if not file.exists():
@@ -113,7 +130,9 @@ def main() -> None:
             continue
         scan = read_scan(file)
         rows.append(score(name, scan.mesh, up, scan.format))
+        tilts.append((name, scan.mesh, up, scan.format))
     rows.append(score("sample column (cloud)", fluted_column(), "z", "ply"))
+    tilts.append(("sample column (cloud)", fluted_column(), "z", "ply"))
     header = ("scan", "true up", "hits / 24", "fallbacks", "confident wrong", "median confidence", "CPU ms",
               "format convention alone")
     table = [header] + [(r["scan"], r["up"], f"{r['hits']}", f"{r['fallbacks']}", f"{r['confident_wrong']}",
@@ -136,6 +155,10 @@ def main() -> None:
     start = time.process_time()
     estimate_up_axis(big, "ply")
     print(f"\nA mesh of {big.n_faces:,} faces: {1000 * (time.process_time() - start):.0f} ms of CPU")
+    print("\nOff-axis: 12 random turns of 10 and of 20 degrees each; hits / fallbacks / confident wrong\n")
+    print("| scan | 10 degrees | 20 degrees |\n|---|---|---|")
+    for name, mesh, up, fmt in tilts:
+        print(f"| {name} | {small_tilts(name, mesh, up, fmt, 10)} | {small_tilts(name, mesh, up, fmt, 20)} |")
     for r in rows:
         if r["misses"]:
             print(f"\n{r['scan']} misses (true->used, ! = confident): {', '.join(r['misses'])}")
