@@ -14,13 +14,13 @@ from pathlib import Path
 from typing import Callable
 
 from . import __version__
+from .archival_glb import encode_archival_glb
 from .bag import bag_files
 from .budget import fit_budget
 from .config import Project, TextureSettings
 from .errors import PublisherWarning, StageError
 from .ingest import read_scan, write_ply
 from .ingest.fuse import fuse_scans
-from .lod_glb import encode_lod_glb
 from .manifest import MANIFEST, build_time, make_manifest
 from .model import Lod, Mesh, Scan, Segment
 from .output import write_outputs
@@ -153,8 +153,8 @@ def lod_files(lods: list[Lod], scan: Scan, segments: tuple[Segment, ...] = (), g
         files[f"lods/{lod.name}.ply"] = write_ply(lod.mesh, origin=scan.origin,
                                                   texture_file=texture[0] if texture else None)
         if glb and segments and not lod.mesh.is_point_cloud:
-            files[f"lods/{lod.name}.glb"] = encode_lod_glb(lod, segments, scan.origin,
-                                                           texture[1:] if texture else None)
+            files[f"lods/{lod.name}.glb"] = encode_archival_glb(lod, segments, scan.origin,
+                                                                texture[1:] if texture else None)
     return files
 
 

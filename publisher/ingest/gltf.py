@@ -1,7 +1,7 @@
 """glTF 2.0 (.gltf with .bin files or data: URIs, and binary .glb), including KHR_draco_mesh_compression.
 
-The JSON is read with pygltflib; the GLB container and the accessors are ours (numpy views in one call).
-Every mesh primitive reachable from the default scene (``scene``, else scene 0, else every root node) is
+The JSON is read with pygltflib; the GLB container (:mod:`publisher.gltf_container`) and the accessors are
+ours (numpy views in one call). Every mesh primitive reachable from the default scene (``scene``, else scene 0, else every root node) is
 read with its node's world transform applied in float64 (normals by the inverse transpose; winding flipped
 under a mirroring transform). Modes: triangles, strips and fans (points when no primitive has faces).
 
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import base64
 import json
-import struct
 import warnings
 from pathlib import Path
 from urllib.parse import unquote
@@ -26,6 +25,8 @@ from urllib.parse import unquote
 import numpy as np
 
 from ..errors import InputError
+from ..gltf_container import (ACCESSOR_WIDTHS, COMPONENT_DTYPES, DRACO, POINTS, TRIANGLE_FAN, TRIANGLE_STRIP,
+                              TRIANGLES, GlbError, unpack_glb)
 from ..model import Texture
 from ._common import MeshArrays, warn
 from ._texture import pack_atlas, solid_texture, texture_from_bytes
@@ -34,42 +35,6 @@ __all__ = ["read_gltf", "READERS", "FORMAT"]
 
 FORMAT = "gltf"
 
-# glTF 2.0 specification, section 4.4.3 "Binary glTF Layout": a 12-byte header, then chunks.
-GLB_HEADER = struct.Struct("<4sII")  # magic b"glTF", version 2, total length
-GLB_CHUNK = struct.Struct("<II")  # chunk length, chunk type
-CHUNK_JSON, CHUNK_BIN = 0x4E4F534A, 0x004E4942
-# Section 3.6.2.2 "Accessor Data Types".
-COMPONENTS = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
-WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
-POINTS, TRIANGLES, STRIP, FAN = 0, 4, 5, 6
-DRACO = "KHR_draco_mesh_compression"
-
-
-def _split_glb(data: bytes, path: Path) -> tuple[bytes, bytes | None]:
-    """The JSON and BIN chunks of a GLB container (errors say which part is wrong)."""
-    if len(data) < GLB_HEADER.size:
-        raise InputError(f"corrupt GLB: {len(data)} bytes is shorter than the 12-byte header", path=path)
-    magic, version, length = GLB_HEADER.unpack_from(data)
-    if magic != b"glTF":
-        raise InputError(f"corrupt GLB: magic is {magic!r}, not b'glTF'", path=path)
-    if version != 2:
-        raise InputError(f"GLB version {version} is not supported (only glTF 2.0)", path=path)
-    if length > len(data):
-        raise InputError(f"corrupt GLB: truncated, the header says {length} bytes, the file has {len(data)}", path=path)
-    chunks: list[tuple[int, bytes]] = []
-    offset = GLB_HEADER.size
-    while offset + GLB_CHUNK.size <= length:
-        size, kind = GLB_CHUNK.unpack_from(data, offset)
-        offset += GLB_CHUNK.size
-        if offset + size > length:
-            raise InputError(f"corrupt GLB: chunk {len(chunks)} runs past the end of the file", path=path)
-        chunks.append((kind, data[offset : offset + size]))
-        offset += size
-    if not chunks or chunks[0][0] != CHUNK_JSON:
-        raise InputError("corrupt GLB: the first chunk is not JSON", path=path)
-    binary = next((c for k, c in chunks[1:] if k == CHUNK_BIN), None)
-    return chunks[0][1], binary
-
 
 def _load(path: Path):
     """(pygltflib.GLTF2 document, list of buffer bytes, files read besides ``path``)."""
@@ -77,7 +42,10 @@ def _load(path: Path):
 
     data = path.read_bytes()
     if path.suffix.lower() == ".glb" or data[:4] == b"glTF":
-        text, binary = _split_glb(data, path)
+        try:
+            text, binary = unpack_glb(data)
+        except GlbError as exc:
+            raise InputError(str(exc), path=path) from None
     else:
         text, binary = data, None
     try:
@@ -119,9 +87,9 @@ def _accessor(gltf, index: int, buffers: list[bytes], path: Path) -> np.ndarray:
     """(count, width) array of accessor ``index`` in its component type (normalisation is the caller's)."""
     acc = gltf.accessors[index]
     where = f"accessors[{index}]"
-    if acc.componentType not in COMPONENTS or acc.type not in WIDTHS:
+    if acc.componentType not in COMPONENT_DTYPES or acc.type not in ACCESSOR_WIDTHS:
         raise InputError(f"unknown component type {acc.componentType} / type {acc.type}", path=path, where=where)
-    dtype, width = np.dtype(COMPONENTS[acc.componentType]), WIDTHS[acc.type]
+    dtype, width = COMPONENT_DTYPES[acc.componentType], ACCESSOR_WIDTHS[acc.type]
     if acc.bufferView is None:
         out = np.zeros((acc.count, width), dtype)
     else:
@@ -141,7 +109,7 @@ def _accessor(gltf, index: int, buffers: list[bytes], path: Path) -> np.ndarray:
     if acc.sparse is not None:
         sp = acc.sparse
         iview, vview = gltf.bufferViews[sp.indices.bufferView], gltf.bufferViews[sp.values.bufferView]
-        idx = np.frombuffer(buffers[iview.buffer], COMPONENTS[sp.indices.componentType], sp.count,
+        idx = np.frombuffer(buffers[iview.buffer], COMPONENT_DTYPES[sp.indices.componentType], sp.count,
                             (iview.byteOffset or 0) + (sp.indices.byteOffset or 0))  # fmt: skip
         val = np.frombuffer(buffers[vview.buffer], dtype, sp.count * width,
                             (vview.byteOffset or 0) + (sp.values.byteOffset or 0))  # fmt: skip
@@ -208,7 +176,7 @@ def _triangles(indices: np.ndarray, mode: int) -> np.ndarray:
     if mode == TRIANGLES:
         return indices[: len(indices) // 3 * 3].reshape(-1, 3)
     k = np.arange(max(len(indices) - 2, 0))
-    if mode == STRIP:
+    if mode == TRIANGLE_STRIP:
         odd = k % 2 == 1
         a, b = np.where(odd, k + 1, k), np.where(odd, k, k + 1)
         return np.stack([indices[a], indices[b], indices[k + 2]], axis=1)
@@ -269,7 +237,7 @@ def _primitive(gltf, prim, where: str, buffers: list[bytes], path: Path, texcoor
         out["color"] = np.clip(np.rint(c * 255), 0, 255).astype(np.uint8)
     if mode == POINTS:
         out["triangles"] = np.zeros((0, 3), np.int64)
-    elif mode in (TRIANGLES, STRIP, FAN):
+    elif mode in (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN):
         out["triangles"] = _triangles(np.arange(n) if indices is None else indices, mode)
     else:
         warn(f"{path}: {where}: lines (mode {mode}) ignored")

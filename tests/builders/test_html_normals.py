@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
-from publisher.builders.html.draco import DRACO
+from publisher.builders.html.draco_glb import DRACO
 from publisher.builders.html.geometry import vertex_normals
-from publisher.builders.html.glb import glb_chunks
 from publisher.builders.html.glb_read import read_glb
 from publisher.builders.html.models import encode_lod
 from publisher.config import HtmlSettings
+from publisher.gltf_container import glb_chunks
 from publisher.model import Lod, Mesh
 from publisher.publication import Publication
 from publisher.views import standard_views

@@ -7,16 +7,15 @@ headless Chromium, which must show the refusal and make no request.
 from __future__ import annotations
 
 import base64
-import json
 import re
 import struct
 
 import pytest
 
 from publisher.builders.html import build_html
-from publisher.builders.html.glb import _CHUNK, _HEADER, _pad, glb_chunks
 from publisher.builders.html.models import encode_lod
 from publisher.config import HtmlSettings
+from publisher.gltf_container import glb_chunks, pack_glb
 from tests.builders.browser import ARTIFACTS, open_page
 from tests.builders.objects import SEGMENTS, make_publication
 
@@ -24,11 +23,9 @@ pytestmark = pytest.mark.browser
 
 
 def _glb(gltf: dict, binary: bytes, version: int = 2) -> bytes:
-    text = _pad(json.dumps(gltf).encode(), b" ")
-    binary = _pad(binary)
-    total = struct.calcsize(_HEADER) + 2 * struct.calcsize(_CHUNK) + len(text) + len(binary)
-    return b"".join([struct.pack(_HEADER, b"glTF", version, total), struct.pack(_CHUNK, len(text), b"JSON"), text,
-                     struct.pack(_CHUNK, len(binary), b"BIN\0"), binary])
+    """``gltf`` and ``binary`` as a GLB whose header says glTF binary ``version``."""
+    data = pack_glb(gltf, binary)
+    return data[:4] + struct.pack("<I", version) + data[8:]
 
 
 def _unlit(g):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from ...publication import Publication
 from .bundle import bundle_path, viewer_script
-from .draco import DracoDecoder, decoder_files
+from .draco_decoder import DracoDecoder, decoder_files
 from .escape import payload_text, script_json
 from .models import choose_lods, encode_levels
 from .package import deterministic_zip

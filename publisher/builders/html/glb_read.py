@@ -1,8 +1,10 @@
-"""The reader twin of :mod:`.glb` and :mod:`.draco`: a meshopt-compressed, quantised GLB, or one with
-Draco primitives (decoded by DracoPy), back to arrays in scan units.
+"""The reader twin of the page's GLBs (:mod:`.meshopt_glb` and :mod:`.draco_glb`): a meshopt-compressed,
+quantised GLB, or one with Draco primitives (decoded by DracoPy), back to arrays in scan units.
 
-Reads only what :func:`.glb.encode_glb` and :func:`.draco.encode_draco_glb` write (one root node with translation/scale, one child node
-with one triangle primitive per segment); used by the tests and the benchmark.
+Reads only what :func:`.meshopt_glb.encode_meshopt_glb` and :func:`.draco_glb.encode_draco_glb` write
+(:mod:`.page_glb`'s layout: one root node with translation/scale, one child node with one triangle
+primitive per segment); used by the tests and the benchmark. The container is
+:mod:`publisher.gltf_container`'s.
 """
 
 from __future__ import annotations
@@ -12,13 +14,11 @@ from dataclasses import dataclass
 import meshopt
 import numpy as np
 
-from .draco import DRACO
-from .glb import MESHOPT, glb_chunks
+from ...gltf_container import ACCESSOR_WIDTHS, COMPONENT_DTYPES, glb_chunks
+from .draco_glb import DRACO
+from .meshopt_glb import MESHOPT
 
 __all__ = ["GlbPart", "read_glb"]
-
-_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
-_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,8 +50,8 @@ def _view_bytes(gltf: dict, binary: bytes, index: int) -> tuple[np.ndarray, int]
 def _accessor(gltf: dict, binary: bytes, index: int) -> np.ndarray:
     acc = gltf["accessors"][index]
     raw, stride = _view_bytes(gltf, binary, acc["bufferView"])
-    dtype = np.dtype(_DTYPES[acc["componentType"]])
-    width = _WIDTH[acc["type"]]
+    dtype = COMPONENT_DTYPES[acc["componentType"]]
+    width = ACCESSOR_WIDTHS[acc["type"]]
     stride = stride or dtype.itemsize * width
     rows = raw.reshape(acc["count"], stride)[:, : dtype.itemsize * width]
     values = np.ascontiguousarray(rows).view(dtype).reshape(acc["count"], width)
@@ -79,7 +79,8 @@ def _draco(primitive: dict, gltf: dict, binary: bytes) -> tuple[np.ndarray, np.n
 
 
 def read_glb(data: bytes) -> list[GlbPart]:
-    """The segment parts of a GLB written by :func:`.glb.encode_glb`, in node order."""
+    """The segment parts of a page GLB (either codec), in node order;
+    :class:`~publisher.gltf_container.GlbError` when the container cannot be read."""
     gltf, binary = glb_chunks(data)
     root = gltf["nodes"][gltf["scenes"][gltf.get("scene", 0)]["nodes"][0]]
     scale = np.asarray(root.get("scale", [1, 1, 1]), float)

@@ -10,9 +10,11 @@ import numpy as np
 from ...config import HtmlSettings
 from ...errors import ConfigError
 from ...model import Lod, Segment, Texture
-from .draco import decoder_files, encode_draco_glb
+from .draco_decoder import decoder_files
+from .draco_glb import encode_draco_glb
 from .geometry import position_grid, split_parts
-from .glb import GlbTexture, encode_glb
+from .meshopt_glb import encode_meshopt_glb
+from .page_glb import GlbTexture
 
 __all__ = ["choose_lods", "log_spread", "encode_texture", "encode_lod", "encode_levels", "CODECS"]
 
@@ -84,7 +86,7 @@ def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
 
 def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings, codec: str = "meshopt") -> bytes:
     """The GLB of one level: a node per segment named by its id, ``codec`` "meshopt"
-    (:func:`.glb.encode_glb`) or "draco" (:func:`.draco.encode_draco_glb`), on the same position grid;
+    (:func:`.meshopt_glb.encode_meshopt_glb`) or "draco" (:func:`.draco_glb.encode_draco_glb`), on the same position grid;
     vertex normals only with ``settings.normals`` "stored"."""
     if codec not in CODECS:
         raise ValueError(f"unknown codec {codec!r}")
@@ -98,7 +100,7 @@ def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings, 
         texture = encode_texture(mesh.texture, settings.texture_size, settings.texture_quality)
     if codec == "draco":
         return encode_draco_glb(parts, grid, texture=texture, name=lod.name, uv_bits=settings.uv_bits)
-    return encode_glb(parts, grid, texture=texture, name=lod.name, uv_bits=settings.uv_bits)
+    return encode_meshopt_glb(parts, grid, texture=texture, name=lod.name, uv_bits=settings.uv_bits)
 
 
 def encode_levels(lods: list[Lod], segments: tuple[Segment, ...], settings: HtmlSettings,

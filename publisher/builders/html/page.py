@@ -22,7 +22,7 @@ from ...resources import resource_dir
 from markupsafe import Markup
 
 from .bundle import boot_script, page_style
-from .draco import DracoDecoder
+from .draco_decoder import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
 from .octets import CHARSET, marker, page_bytes
 from .rights import licence_url, rights_lines

@@ -1,33 +1,26 @@
-"""``lods/<level>.glb``: a level of detail as plain glTF 2.0 binary, for archives and other software.
+"""``lods/<level>.glb``: the archival GLB, a level of detail as plain glTF 2.0 binary for archives and other
+software.
 
-No extension is required (unlike the HTML page's meshopt GLB): float32 positions relative to the
-scan's origin under a root node whose float64 ``translation`` restores the scan's coordinates, per-vertex
-colour as normalised uint8 ``COLOR_0``, wedge UVs as float32 ``TEXCOORD_0`` with the texture embedded
-(the input's own JPEG or PNG bytes when the level still has them, else the PNG beside the PLY), uint32
-indices; one child node (and mesh) per segment, named by the segment id, with the segment's
-name and metadata in ``extras``. Any glTF reader opens it (tests read it back with ``publisher.ingest``).
+No extension is required (unlike the page's :mod:`~publisher.builders.html.meshopt_glb` and
+:mod:`~publisher.builders.html.draco_glb`): float32 positions relative to the scan's origin under a root
+node whose float64 ``translation`` restores the scan's coordinates, per-vertex colour as normalised uint8
+``COLOR_0``, wedge UVs as float32 ``TEXCOORD_0`` with the texture embedded (the input's own JPEG or PNG
+bytes when the level still has them, else the PNG beside the PLY), uint32 indices; one child node (and mesh)
+per segment, named by the segment id, with the segment's name and metadata in ``extras``. Any glTF reader
+opens it (tests read it back with ``publisher.ingest``).
 
-Layout (glTF 2.0, section 4.4 "GLB File Format Specification")::
-
-    header  <4sII  magic b"glTF", version 2, total length
-    chunk   <I4s   length, type b"JSON" | b"BIN\\0", then the chunk data padded to 4 bytes
+The container (header, chunks, padding) is :mod:`publisher.gltf_container`'s; JSON keys are sorted.
 """
 
 from __future__ import annotations
 
-import json
-import struct
-
 import numpy as np
 
+from .gltf_container import (ARRAY_BUFFER, ASSET, ELEMENT_ARRAY_BUFFER, FLOAT, TRIANGLES, UNSIGNED_BYTE,
+                             UNSIGNED_INT, pack_glb, pad, texture_entries)
 from .model import Lod, Segment
 
-__all__ = ["encode_lod_glb"]
-
-_HEADER = "<4sII"  # section 4.4.2
-_CHUNK = "<I4s"  # section 4.4.3
-_UNSIGNED_BYTE, _UNSIGNED_INT, _FLOAT = 5121, 5125, 5126
-_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
+__all__ = ["encode_archival_glb"]
 
 
 class _Buffer:
@@ -73,20 +66,18 @@ def _corners(faces: np.ndarray, uvs: np.ndarray | None):
     return unique["v"], inverse.reshape(-1, 3), flat[first]
 
 
-def encode_lod_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray,
+def encode_archival_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray,
                    image: tuple[bytes, str] | None = None) -> bytes:
     """GLB bytes of ``lod`` (faces required); ``image`` is the encoded texture of a textured level and
     its mime type ("image/png" or "image/jpeg")."""
     mesh = lod.mesh
     buffer = _Buffer()
     textured = image is not None and mesh.uvs is not None
-    gltf: dict = {"asset": {"version": "2.0", "generator": "heritage-publisher"}, "scene": 0}
+    gltf: dict = {"asset": dict(ASSET), "scene": 0}
     material: dict = {"name": "scan", "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0}}
     if textured:
         data, mime = image
-        gltf["images"] = [{"bufferView": buffer.view(data), "mimeType": mime}]
-        gltf["samplers"] = [{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}]
-        gltf["textures"] = [{"sampler": 0, "source": 0}]
+        gltf.update(texture_entries(buffer.view(data), mime))
         material["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 0}
     gltf["materials"] = [material]
     meshes, children = [], []
@@ -95,18 +86,18 @@ def encode_lod_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray,
         if not mask.any():
             continue
         source, local, uvs = _corners(mesh.faces[mask], mesh.uvs[mask] if textured else None)
-        attributes = {"POSITION": buffer.accessor(mesh.vertices[source].astype(np.float32), "VEC3", _FLOAT,
-                                                  _ARRAY_BUFFER, bounds=True)}
+        attributes = {"POSITION": buffer.accessor(mesh.vertices[source].astype(np.float32), "VEC3", FLOAT,
+                                                  ARRAY_BUFFER, bounds=True)}
         if uvs is not None:
             flipped = np.column_stack([uvs[:, 0], 1.0 - uvs[:, 1]]).astype(np.float32)  # glTF: v points down
-            attributes["TEXCOORD_0"] = buffer.accessor(flipped, "VEC2", _FLOAT, _ARRAY_BUFFER)
+            attributes["TEXCOORD_0"] = buffer.accessor(flipped, "VEC2", FLOAT, ARRAY_BUFFER)
         elif mesh.colors is not None:
-            attributes["COLOR_0"] = buffer.accessor(mesh.colors[source], "VEC4", _UNSIGNED_BYTE, _ARRAY_BUFFER,
+            attributes["COLOR_0"] = buffer.accessor(mesh.colors[source], "VEC4", UNSIGNED_BYTE, ARRAY_BUFFER,
                                                     normalized=True)
-        indices = buffer.accessor(local.reshape(-1).astype(np.uint32), "SCALAR", _UNSIGNED_INT,
-                                  _ELEMENT_ARRAY_BUFFER)
+        indices = buffer.accessor(local.reshape(-1).astype(np.uint32), "SCALAR", UNSIGNED_INT,
+                                  ELEMENT_ARRAY_BUFFER)
         meshes.append({"name": segment.id, "primitives": [{"attributes": attributes, "indices": indices,
-                                                           "material": 0, "mode": 4}]})
+                                                           "material": 0, "mode": TRIANGLES}]})
         extras = {"name": segment.name, **{k: v for k, v in (("description", segment.description),
                                                            ("code", segment.code)) if v != ""}}
         children.append({"name": segment.id, "mesh": len(meshes) - 1, "extras": extras})
@@ -119,10 +110,6 @@ def encode_lod_glb(lod: Lod, segments: tuple[Segment, ...], origin: np.ndarray,
     gltf["meshes"] = meshes
     gltf["accessors"] = buffer.accessors
     gltf["bufferViews"] = buffer.views
-    binary = bytes(buffer.data) + b"\0" * (-len(buffer.data) % 4)
+    binary = pad(bytes(buffer.data))
     gltf["buffers"] = [{"byteLength": len(binary)}]
-    text = json.dumps(gltf, separators=(",", ":"), sort_keys=True).encode("utf-8")
-    text += b" " * (-len(text) % 4)
-    total = struct.calcsize(_HEADER) + 2 * struct.calcsize(_CHUNK) + len(text) + len(binary)
-    return (struct.pack(_HEADER, b"glTF", 2, total) + struct.pack(_CHUNK, len(text), b"JSON") + text
-            + struct.pack(_CHUNK, len(binary), b"BIN\0") + binary)
+    return pack_glb(gltf, binary, sort_keys=True)
