@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .framing import frame
 from .model import Mesh
 
 __all__ = ["Camera", "fit_camera", "render", "up_vector", "default_direction"]
@@ -69,16 +70,12 @@ def default_direction(up_axis: str = "z") -> np.ndarray:
 
 def fit_camera(mesh: Mesh, direction=None, up=None, fov: float = 30.0, margin: float = 1.08,
                up_axis: str = "z") -> Camera:
-    """A camera that frames the whole mesh (its bounding sphere) from ``direction`` (default: the
-    three-quarter front view for ``up_axis``)."""
+    """A camera that frames the whole mesh (its bounding sphere, :func:`.framing.frame`) from ``direction``
+    (default: the three-quarter front view for ``up_axis``)."""
     up = up_vector(up_axis) if up is None else np.asarray(up, float)
-    direction = default_direction(up_axis) if direction is None else direction
-    lo, hi = mesh.bounds()
-    centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-9)
-    direction = np.asarray(direction, float) / np.linalg.norm(direction)
-    distance = margin * radius / np.sin(np.radians(fov) / 2)
-    return Camera(tuple(centre), tuple(direction), distance, tuple(float(u) for u in up), fov)
+    framing = frame(mesh, default_direction(up_axis) if direction is None else direction, fov, margin)
+    return Camera(tuple(framing.centre), tuple(framing.direction), framing.distance,
+                  tuple(float(u) for u in up), fov)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .framing import frame
 from .model import Mesh, View
 from .render import default_direction, up_vector
 
@@ -16,14 +17,12 @@ __all__ = ["standard_views", "fit_view"]
 
 def fit_view(mesh: Mesh, view_id: str, title: str, direction: np.ndarray, up: np.ndarray,
              fov: float = 30.0, margin: float = 1.05) -> View:
-    """A view from ``direction`` whose field of view holds the mesh's bounding sphere."""
-    lo, hi = mesh.bounds()
-    centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-9)
-    direction = np.asarray(direction, float) / np.linalg.norm(direction)
-    distance = margin * radius / np.sin(np.radians(fov) / 2)
-    return View(view_id, title, tuple(float(c) for c in centre), tuple(float(d) for d in direction),
-                float(distance), tuple(float(u) for u in up), fov)
+    """A view from ``direction`` whose field of view holds the mesh's bounding sphere
+    (:func:`.framing.frame`)."""
+    framing = frame(mesh, direction, fov, margin)
+    return View(view_id, title, tuple(float(c) for c in framing.centre),
+                tuple(float(d) for d in framing.direction), float(framing.distance), tuple(float(u) for u in up),
+                fov)
 
 
 def standard_views(mesh: Mesh, up_axis: str = "z") -> tuple[View, ...]:

@@ -12,15 +12,14 @@ from functools import lru_cache
 from urllib.parse import quote
 
 import jinja2
-import numpy as np
+from markupsafe import Markup
 
 from ... import __version__
+from ...framing import bounding_sphere
 from ...model import Lod, Segment
 from ...publication import Publication
 from ...render import up_vector
 from ...resources import resource_dir
-from markupsafe import Markup
-
 from .bundle import boot_script, page_style
 from .draco_decoder import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
@@ -76,11 +75,10 @@ def _lod_entry(lod: Lod, payload: Payload) -> dict:
 def page_config(publication: Publication, lods: list[Lod], payloads: list[Payload]) -> dict:
     """What the viewer script reads from the page (JSON): ids, names, colours, views, levels, rights."""
     project = publication.project
-    lo, hi = lods[0].mesh.bounds()
+    centre, radius = bounding_sphere(lods[0].mesh)
     return {
         "id": publication.identifier, "title": project.object.title, "units": project.units,
-        "up": up_vector(project.up_axis).tolist(), "centre": ((lo + hi) / 2).tolist(),
-        "radius": max(float(np.linalg.norm(hi - lo)) / 2, 1e-9),
+        "up": up_vector(project.up_axis).tolist(), "centre": centre.tolist(), "radius": radius,
         "views": [{"id": v.id, "title": v.title, "centre": list(v.centre), "direction": list(v.direction),
                    "distance": v.distance, "up": list(v.up), "fov": v.fov} for v in publication.views],
         "lods": [_lod_entry(lod, payload) for lod, payload in zip(lods, payloads)],
