@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from publisher.builders.html.glb_read import read_glb
-from publisher.errors import InputError
 from publisher.gltf_container import (ACCESSOR_WIDTHS, COMPONENT_DTYPES, GlbError, glb_chunks, pack_glb, pad,
                                       texture_entries, unpack_glb)
 from publisher.ingest import read_scan
@@ -107,12 +106,10 @@ def test_bad_json_chunk():
 
 @pytest.mark.parametrize("case", ["truncated", "wrong magic"])
 def test_ingest_names_the_file_in_one_line(tmp_path, case):
+    """tests/ingest/test_gltf.py checks every message of read_scan; here the command line's one line."""
     data, message = BAD[case]
     path = tmp_path / "scan.glb"
     path.write_bytes(data)
-    with pytest.raises(InputError) as err:
-        read_scan(path)
-    assert str(err.value) == f"{path}: {message}"
     result = cli("inspect", path)
     assert result.code == 2 and "Traceback" not in result.err
     assert result.err.strip().splitlines() == [f"publisher: error: {path}: {message}"]

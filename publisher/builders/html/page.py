@@ -17,6 +17,7 @@ from markupsafe import Markup
 from ... import __version__
 from ...framing import bounding_sphere
 from ...model import Lod, Segment
+from ...object_facts import ACQUISITION, object_facts
 from ...publication import Publication
 from ...render import up_vector
 from ...resources import resource_dir
@@ -87,15 +88,12 @@ def page_config(publication: Publication, lods: list[Lod], payloads: list[Payloa
     }
 
 
-def _object_facts(publication: Publication) -> list[tuple[str, str]]:
-    obj, project = publication.project.object, publication.project
-    acq = obj.acquisition
-    facts = [("Identifier", obj.identifier), ("Institution", obj.institution),
-             ("Creators", ", ".join(obj.creators)), ("Date", obj.date), ("Licence", obj.licence),
-             ("Attribution", obj.attribution), ("Units", project.units),
-             ("Acquisition", acq.method), ("Instrument", acq.instrument), ("Software", acq.software),
-             ("Survey date", acq.date), ("Operator", acq.operator), ("Notes", acq.notes)]
-    return [(label, value) for label, value in facts if value]
+def _about(publication: Publication) -> dict:
+    """The About panel's facts: the object's (and the units its measurements are in), then the
+    acquisition's under their heading."""
+    facts = object_facts(publication.project.object)
+    return {"object_facts": [*facts.object, ("Units", publication.project.units)],
+            "acquisition": {"heading": ACQUISITION, "facts": list(facts.acquisition)}}
 
 
 def _segment_view(segment: Segment) -> dict:
@@ -171,7 +169,7 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "generator": f"heritage-publisher {__version__}",
         "object": project.object, "rights": {"licence": project.object.licence,
                                              "licence_url": licence_url(project.object.licence)},
-        "object_facts": _object_facts(publication), "watermark": project.html.watermark,
+        **_about(publication), "watermark": project.html.watermark,
         "views": publication.views, "segments": [_segment_view(s) for s in publication.segments],
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}
                  for lod in lods],

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from ...config import PdfSettings
 from ...model import Link
+from ...object_facts import LICENCE, object_facts
 from ...publication import Publication
 from .model3d import Model3D
 from .views3d import ALL_VIEW, ViewSpec
@@ -138,13 +139,6 @@ def _deviation_table(publication: Publication, model: Model3D) -> Table:
                  f"mesh (bounding-box diagonal {_length(publication.lods[0].mesh.diagonal(), units)}).")
 
 
-def _acquisition(publication: Publication) -> tuple[Fact, ...]:
-    a = publication.project.object.acquisition
-    facts = [("Method", a.method), ("Instrument", a.instrument), ("Software", a.software), ("Date", a.date),
-             ("Operator", a.operator), ("Notes", a.notes)]
-    return tuple(Fact(k, v) for k, v in facts if v)
-
-
 def _processing(publication: Publication, model: Model3D) -> tuple[Fact, ...]:
     project, units = publication.project, publication.project.units
     facts = [Fact("Input files", ", ".join(i.path.name for i in project.inputs))]
@@ -231,16 +225,16 @@ def make_document(publication: Publication, model: Model3D, views: tuple[ViewSpe
     ``poster`` JPEG of ``poster_size`` (w, h) pixels."""
     o, settings = publication.project.object, publication.project.pdf
     url = licence_url(o.licence)
-    facts = [Fact("Identifier", o.identifier), Fact("Institution", o.institution),
-             Fact("Creators", "; ".join(o.creators)), Fact("Date", o.date), Fact("Licence", o.licence, url),
-             Fact("Attribution", o.attribution)]
+    facts = object_facts(o)
     help_paras, steps, where = _help(publication, settings)
     return Document(
         identifier=o.identifier, title=o.title, description=o.description, institution=o.institution,
         creators=tuple(o.creators), date=o.date, licence=o.licence, licence_url=url, attribution=o.attribution,
-        title_facts=tuple(f for f in facts if f.value), model=model, poster=poster, poster_size=poster_size,
+        title_facts=tuple(Fact(label, value, url if label == LICENCE else None)
+                          for label, value in facts.object), model=model, poster=poster, poster_size=poster_size,
         views=views, all_view=ALL_VIEW, segments=_segment_rows(publication, model),
-        deviation=_deviation_table(publication, model), acquisition=_acquisition(publication),
+        deviation=_deviation_table(publication, model),
+        acquisition=tuple(Fact(label, value) for label, value in facts.acquisition),
         processing=_processing(publication, model), rights=_rights(publication, url), help=help_paras,
         help_steps=steps, html_location=where, background=tuple(settings.background), lighting=settings.lighting,
         keywords=("3D", "cultural heritage", o.identifier))
