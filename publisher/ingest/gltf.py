@@ -1,9 +1,10 @@
 """glTF 2.0 (.gltf with .bin files or data: URIs, and binary .glb), including KHR_draco_mesh_compression.
 
 The JSON is read with pygltflib; the GLB container (:mod:`publisher.gltf_container`) and the accessors are
-ours (numpy views in one call). Every mesh primitive reachable from the default scene (``scene``, else scene 0, else every root node) is
-read with its node's world transform applied in float64 (normals by the inverse transpose; winding flipped
-under a mirroring transform). Modes: triangles, strips and fans (points when no primitive has faces).
+ours (numpy views in one call). Every mesh primitive reachable from the default scene (``scene``, else scene
+0, else every root node) is read with its node's world transform applied in float64 (normals by the inverse
+transpose; winding flipped under a mirroring transform). Modes: triangles, strips and fans (points when no
+primitive has faces).
 
 glTF stores UVs per vertex, so a vertex is duplicated wherever a UV seam crosses it. Here UVs become wedge
 UVs (per face corner, v flipped to the bottom-up convention of :class:`~publisher.model.Texture`) and the

@@ -14,8 +14,7 @@ from dataclasses import dataclass
 import meshopt
 import numpy as np
 
-from ...gltf_container import ACCESSOR_WIDTHS, COMPONENT_DTYPES, glb_chunks
-from .draco_glb import DRACO
+from ...gltf_container import ACCESSOR_WIDTHS, COMPONENT_DTYPES, DRACO, glb_chunks
 from .meshopt_glb import MESHOPT
 
 __all__ = ["GlbPart", "read_glb"]
