@@ -12,17 +12,17 @@ from functools import lru_cache
 from urllib.parse import quote
 
 import jinja2
-import numpy as np
+from markupsafe import Markup
 
 from ... import __version__
+from ...framing import bounding_sphere
 from ...model import Lod, Segment
+from ...object_facts import ACQUISITION, object_facts
 from ...publication import Publication
 from ...render import up_vector
 from ...resources import resource_dir
-from markupsafe import Markup
-
 from .bundle import boot_script, page_style
-from .draco import DracoDecoder
+from .draco_decoder import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
 from .octets import CHARSET, marker, page_bytes
 from .rights import licence_url, rights_lines
@@ -76,11 +76,10 @@ def _lod_entry(lod: Lod, payload: Payload) -> dict:
 def page_config(publication: Publication, lods: list[Lod], payloads: list[Payload]) -> dict:
     """What the viewer script reads from the page (JSON): ids, names, colours, views, levels, rights."""
     project = publication.project
-    lo, hi = lods[0].mesh.bounds()
+    centre, radius = bounding_sphere(lods[0].mesh)
     return {
         "id": publication.identifier, "title": project.object.title, "units": project.units,
-        "up": up_vector(project.up_axis).tolist(), "centre": ((lo + hi) / 2).tolist(),
-        "radius": max(float(np.linalg.norm(hi - lo)) / 2, 1e-9),
+        "up": up_vector(project.up_axis).tolist(), "centre": centre.tolist(), "radius": radius,
         "views": [{"id": v.id, "title": v.title, "centre": list(v.centre), "direction": list(v.direction),
                    "distance": v.distance, "up": list(v.up), "fov": v.fov} for v in publication.views],
         "lods": [_lod_entry(lod, payload) for lod, payload in zip(lods, payloads)],
@@ -89,15 +88,12 @@ def page_config(publication: Publication, lods: list[Lod], payloads: list[Payloa
     }
 
 
-def _object_facts(publication: Publication) -> list[tuple[str, str]]:
-    obj, project = publication.project.object, publication.project
-    acq = obj.acquisition
-    facts = [("Identifier", obj.identifier), ("Institution", obj.institution),
-             ("Creators", ", ".join(obj.creators)), ("Date", obj.date), ("Licence", obj.licence),
-             ("Attribution", obj.attribution), ("Units", project.units),
-             ("Acquisition", acq.method), ("Instrument", acq.instrument), ("Software", acq.software),
-             ("Survey date", acq.date), ("Operator", acq.operator), ("Notes", acq.notes)]
-    return [(label, value) for label, value in facts if value]
+def _about(publication: Publication) -> dict:
+    """The About panel's facts: the object's (and the units its measurements are in), then the
+    acquisition's under their heading."""
+    facts = object_facts(publication.project.object)
+    return {"object_facts": [*facts.object, ("Units", publication.project.units)],
+            "acquisition": {"heading": ACQUISITION, "facts": list(facts.acquisition)}}
 
 
 def _segment_view(segment: Segment) -> dict:
@@ -173,7 +169,7 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "generator": f"heritage-publisher {__version__}",
         "object": project.object, "rights": {"licence": project.object.licence,
                                              "licence_url": licence_url(project.object.licence)},
-        "object_facts": _object_facts(publication), "watermark": project.html.watermark,
+        **_about(publication), "watermark": project.html.watermark,
         "views": publication.views, "segments": [_segment_view(s) for s in publication.segments],
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}
                  for lod in lods],
