@@ -7,15 +7,34 @@ that escapes is a bug (exit code 1, traceback with ``--traceback``).
 
 from __future__ import annotations
 
+from enum import IntEnum
 from pathlib import Path
 
-__all__ = ["PublisherError", "InputError", "ConfigError", "StageError", "OutputError", "PublisherWarning"]
+__all__ = ["ExitStatus", "PublisherError", "InputError", "ConfigError", "StageError", "OutputError", "PublisherWarning"]
+
+
+class ExitStatus(IntEnum):
+    """The process exit codes of every command (``publisher`` and ``build-all``'s children alike)."""
+
+    SUCCESS = 0
+    BUG = 1
+    """An unexpected exception: a bug (the traceback with ``--traceback``)."""
+    BAD_INPUT = 2
+    """A scan file or the project file (or a command-line value) is invalid."""
+    STAGE_FAILED = 3
+    """A stage could not produce a usable result; ``build-all``: an object failed."""
+    OUTPUT_FAILED = 4
+    """The output folder cannot be written."""
+    VERIFY_DIFFERS = 5
+    """``verify``: the folder does not match its manifest."""
+    INTERRUPTED = 130
+    """Ctrl-C or SIGTERM (128 + SIGINT, as shells report it)."""
 
 
 class PublisherError(Exception):
     """Base class: a failure we can explain in one line."""
 
-    exit_code = 1
+    exit_code = ExitStatus.BUG
 
     def __init__(self, message: str, *, path: str | Path | None = None, where: str | None = None):
         self.path = None if path is None else Path(path)
@@ -38,25 +57,25 @@ class PublisherError(Exception):
 class InputError(PublisherError):
     """An input file is missing, unreadable, corrupt, empty or unusable (exit code 2)."""
 
-    exit_code = 2
+    exit_code = ExitStatus.BAD_INPUT
 
 
 class ConfigError(PublisherError):
     """A project file or command-line value is invalid; ``where`` is the dotted field (exit code 2)."""
 
-    exit_code = 2
+    exit_code = ExitStatus.BAD_INPUT
 
 
 class StageError(PublisherError):
     """A processing stage could not produce a usable result from valid input (exit code 3)."""
 
-    exit_code = 3
+    exit_code = ExitStatus.STAGE_FAILED
 
 
 class OutputError(PublisherError):
     """The output folder cannot be written: permissions, full disk, a file in the way (exit code 4)."""
 
-    exit_code = 4
+    exit_code = ExitStatus.OUTPUT_FAILED
 
 
 class PublisherWarning(UserWarning):

@@ -1,4 +1,5 @@
-"""The one function that writes a build's files: all into a temporary folder, then moved into place.
+"""The functions that write files: a build's folder (all into a temporary folder, then moved into
+place) and a single file (``publisher init``'s project file).
 
 A build that fails, is interrupted or runs out of disk leaves the previous deliverable untouched and
 no stray files: the temporary folder lives beside the target (same file system, so the final rename is
@@ -16,7 +17,7 @@ from typing import Mapping
 
 from .errors import OutputError
 
-__all__ = ["write_outputs"]
+__all__ = ["write_outputs", "write_file"]
 
 
 def _check_relative(name: str) -> Path:
@@ -73,3 +74,35 @@ def write_outputs(out: Path, files: Mapping[str, bytes]) -> list[Path]:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
     return sorted(out / rel for rel in rels.values())
+
+
+def _umask() -> int:
+    """The process's umask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def write_file(path: Path, data: bytes) -> Path:
+    """Write ``data`` as the file ``path``, replacing it atomically (a temporary file beside it, then a
+    rename), with the permissions a plain ``open()`` would give it under the user's umask."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError("the parent folder does not exist", path=parent)
+    if path.is_dir():
+        raise OutputError("is a folder", path=path)
+    tmp: str | None = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _explain(exc, path) from None
+        raise
+    return path

@@ -11,6 +11,7 @@ import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from .errors import ExitStatus
 from .manifest import MANIFEST, manifest_path, read_manifest, sha256_file
 
 __all__ = ["VerifyResult", "verify_folder"]
@@ -39,8 +40,8 @@ class VerifyResult:
     built: str = ""
 
     @property
-    def exit_code(self) -> int:
-        return 0 if self.ok else 5
+    def exit_code(self) -> ExitStatus:
+        return ExitStatus.SUCCESS if self.ok else ExitStatus.VERIFY_DIFFERS
 
     def to_json(self) -> dict:
         return {**asdict(self), "exit_code": self.exit_code}
