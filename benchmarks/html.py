@@ -67,7 +67,7 @@ CODECS = ("meshopt", "draco")
 
 def surface(name: str, depth: int, threads: int, work: Path) -> tuple[Mesh, Path]:
     """The full-resolution surface of a case (reconstructed when the input is a point cloud)."""
-    from publisher.config import Reconstruction
+    from publisher.config import ReconstructionSettings as Reconstruction
     from publisher.stages.reconstruct import reconstruct
 
     path, _, _ = SCANS[name]

@@ -15,7 +15,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
 DATA = REPO.parent / "shared" / "data"
 
-from publisher.config import Reconstruction  # noqa: E402
+from publisher.config import ReconstructionSettings as Reconstruction  # noqa: E402
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
 from publisher.stages.reconstruct import reconstruct  # noqa: E402

@@ -18,7 +18,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
 DATA = REPO.parent / "shared" / "data"
 
-from publisher.config import AutoSegmentation, LodLevel, Lods, Reconstruction, project_from_dict  # noqa: E402
+from publisher.config import (AutoSegmentationSettings as AutoSegmentation, LodLevel, LodSettings as Lods,  # noqa: E402
+                              ReconstructionSettings as Reconstruction, project_from_dict)
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.segmentation.assign import segment_model  # noqa: E402
 from publisher.segmentation.borders import border_vertices  # noqa: E402

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Callable
 
 from . import __version__
-from .errors import ConfigError, PublisherError
+from .errors import ConfigError, ExitStatus, PublisherError
 
 __all__ = ["BuildOptions", "BatchItem", "BatchResult", "find_projects", "is_current", "build_one", "build_all"]
 
@@ -90,8 +90,8 @@ class BatchResult:
         return sum(i.status == "failed" for i in self.items)
 
     @property
-    def exit_code(self) -> int:
-        return 3 if self.failed else 0
+    def exit_code(self) -> ExitStatus:
+        return ExitStatus.STAGE_FAILED if self.failed else ExitStatus.SUCCESS
 
     def to_json(self) -> dict:
         return {**asdict(self), "built": self.built, "current": self.current, "failed": self.failed,
@@ -116,9 +116,6 @@ def find_projects(folder: Path) -> list[tuple[str, Path]]:
 
 def is_current(project_path: Path, out: Path, options: BuildOptions) -> bool:
     """Whether ``out`` holds a deliverable of ``project_path`` as it is now (see the module's doc)."""
-    from argparse import Namespace
-
-    from .cli import override
     from .config import load_project
     from .manifest import file_entry, parameters, read_manifest
     from .verify import verify_folder
@@ -129,9 +126,8 @@ def is_current(project_path: Path, out: Path, options: BuildOptions) -> bool:
             return False
         if (doc.get("project") or {}).get("sha256") != file_entry(project_path, project_path.name)["sha256"]:
             return False
-        project = override(load_project(project_path),
-                           Namespace(threads=options.threads, pdf_engine=options.pdf_engine,
-                                     budget=options.budget, bag=options.bag))
+        project = load_project(project_path).with_overrides(
+            threads=options.threads, pdf_engine=options.pdf_engine, budget=options.budget, bag=options.bag)
         wanted = parameters(project)
         budget = (doc.get("choices") or {}).get("budget")
         if budget:  # the budget chose these two; everything else must be as asked
@@ -169,7 +165,8 @@ def build_one(name: str, project: str, out: str, options: BuildOptions) -> Batch
         process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                    stdin=subprocess.DEVNULL, start_new_session=True)
     except OSError as exc:
-        return BatchItem(name, project, out, "failed", error=f"cannot start a build: {exc}", exit_code=1)
+        return BatchItem(name, project, out, "failed", error=f"cannot start a build: {exc}",
+                         exit_code=ExitStatus.BUG)
     with _LOCK:
         _RUNNING.add(process)
     try:
@@ -268,7 +265,7 @@ def _on_dask(scheduler: str, jobs, report) -> list[BatchItem]:
             except Exception as exc:  # the worker died: that object failed, the others go on
                 name, project, output, _ = by_key[future.key]
                 item = BatchItem(name, project, output, "failed", error=f"Dask worker: {type(exc).__name__}: {exc}",
-                                 exit_code=1)
+                                 exit_code=ExitStatus.BUG)
             items.append(item)
             report(item, len(items), len(jobs))
     except BaseException:

@@ -1,27 +1,26 @@
 """The command line: ``publisher build | build-all | verify | inspect | init | segment | demo``.
 
 Every command returns a result object; ``--json`` prints it as JSON, otherwise a short human summary.
-Failures print one line ``publisher: error: <what and where>`` and exit with the error's code
-(2 bad input or config, 3 a stage failed, 4 the output cannot be written, 130 interrupted, 1 a bug);
-``--traceback`` shows the Python traceback as well. A result with an ``exit_code`` sets the code
-itself: ``verify`` exits 5 when the folder differs from its manifest, ``build-all`` 3 when an object failed.
+Failures print one line ``publisher: error: <what and where>`` and exit with the error's code, one of
+:class:`~publisher.errors.ExitStatus` (2 bad input or config, 3 a stage failed, 4 the output cannot be
+written, 130 interrupted, 1 a bug); ``--traceback`` shows the Python traceback as well. A result with an
+``exit_code`` sets the code itself: ``verify`` exits 5 when the folder differs from its manifest,
+``build-all`` 3 when an object failed.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import traceback
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import TextIO
 
 from . import __version__
-from .errors import ConfigError, OutputError, PublisherError
+from .errors import ConfigError, ExitStatus, OutputError, PublisherError
 
 __all__ = ["Environment", "main", "run"]
 
@@ -77,33 +76,12 @@ def _check_output(out: Path, inputs: list[Path]) -> None:
             raise OutputError("the output folder would replace an input", path=out)
 
 
-def override(project, args):
-    """The project with the command line's overrides (--threads, --pdf-engine, --budget, --bag) applied."""
-    from .config import Budget, project_from_dict
-
-    if getattr(args, "threads", None):
-        project = project.model_copy(update={"reconstruct": project.reconstruct.model_copy(
-            update={"threads": args.threads})})
-    if getattr(args, "pdf_engine", None):
-        project = project.model_copy(update={"pdf": project.pdf.model_copy(update={"engine": args.pdf_engine})})
-    if getattr(args, "budget", None):
-        try:
-            budget = Budget(email=args.budget)
-        except ValueError as exc:
-            raise ConfigError(str(exc.errors()[0]["msg"]).removeprefix("Value error, "), where="--budget") from None
-        project = project.model_copy(update={"budget": budget})
-        if not project.html.enabled:
-            raise ConfigError("the budget is for the HTML e-mail zip, but html.enabled is false", where="--budget")
-    if getattr(args, "bag", False):
-        project = project.model_copy(update={"outputs": project.outputs.model_copy(update={"bag": True})})
-    return project
-
-
 def cmd_build(args, env: Environment):
     from .config import load_project
     from .pipeline import build
 
-    project = override(load_project(args.project), args)
+    project = load_project(args.project).with_overrides(
+        threads=args.threads, pdf_engine=args.pdf_engine, budget=args.budget, bag=args.bag)
     _check_output(args.output, [Path(args.project), *project.input_paths()])
     result = build(project, args.output, env.display(args.quiet), project_path=str(args.project))
     if not args.json:
@@ -191,8 +169,11 @@ def cmd_inspect(args, env: Environment):
 
 
 def cmd_init(args, env: Environment):
-    from .config import load_project
+    import tomllib
+
+    from .config import project_from_dict
     from .inspect import inspect_file
+    from .output import write_file
     from .starter import starter_toml
 
     out: Path = args.output
@@ -200,24 +181,12 @@ def cmd_init(args, env: Environment):
         raise OutputError("exists (use --force to replace it)", path=out)
     facts = inspect_file(args.scan)
     text = starter_toml(facts, Path(args.scan), out)
-    _write_text_atomically(out, text)
-    load_project(out)  # the starter must be valid as written
+    project_from_dict(tomllib.loads(text), source=out, base_dir=out.resolve().parent)  # valid as written
+    write_file(out, text.encode("utf-8"))
     if not args.json:
         print(f"wrote {out}: edit the [object] section, then run: publisher build {out} -o out",
               file=env.stdout)
     return {"project": str(out), "scan": facts}
-
-
-def _write_text_atomically(out: Path, text: str) -> None:
-    if not out.parent.resolve().is_dir():
-        raise OutputError("the parent folder does not exist", path=out.parent)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent.resolve())
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, out)
-    except OSError as exc:
-        raise OutputError(f"cannot write: {exc.strerror}", path=out) from None
 
 
 def cmd_segment(args, env: Environment):
@@ -225,9 +194,6 @@ def cmd_segment(args, env: Environment):
     from .output import write_outputs
     from .segmentation.propose import run_proposal
 
-    if not args.auto:
-        raise ConfigError("only automatic proposals are made here; give --auto (manual segments are "
-                          "[[segments]] tables in the project file)", where="segment")
     project = load_project(args.project)
     _check_output(args.output, [Path(args.project), *project.input_paths()])
     files, proposal = run_proposal(project, Path(args.project), env.display(args.quiet), args.method)
@@ -304,9 +270,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace an existing project file")
     p.set_defaults(func=cmd_init)
 
-    p = sub.add_parser("segment", parents=[common], help="propose segments automatically (--auto)")
+    p = sub.add_parser("segment", parents=[common],
+                       help="propose segments automatically (planes, regions or components) to name and edit")
     p.add_argument("project", type=Path)
-    p.add_argument("--auto", action="store_true", help="propose segments (planes, regions or components)")
+    p.add_argument("--auto", action="store_true",
+                   help="accepted for older scripts and ignored: proposals are the only mode (manual segments "
+                        "are [[segments]] tables in the project file)")
     p.add_argument("--method", choices=["planes", "regions", "components"], default=None,
                    help="overrides segmentation.auto.method")
     p.add_argument("-o", "--output", type=Path, default=Path("segments-proposal"))
@@ -330,13 +299,13 @@ def _check_threads(args) -> None:
         raise ConfigError(f"must be between 1 and 1024, got {workers}", where="--workers")
 
 
-def run(argv: list[str] | None = None, env: Environment | None = None) -> int:
+def run(argv: list[str] | None = None, env: Environment | None = None) -> ExitStatus:
     """Parse ``argv``, run the command, return the exit code (never raises for expected failures)."""
     env = env or Environment()
     try:
         args = parser().parse_args(argv)
     except SystemExit as exc:  # argparse printed its usage line
-        return int(exc.code or 0) and 2
+        return ExitStatus.BAD_INPUT if exc.code else ExitStatus.SUCCESS
     shown: set[str] = set()
 
     def show_warning(message, category, filename, lineno, file=None, line=None):
@@ -354,7 +323,7 @@ def run(argv: list[str] | None = None, env: Environment | None = None) -> int:
         if args.json:
             json.dump(result, env.stdout, default=_json_default, indent=2, ensure_ascii=False)
             print(file=env.stdout)
-        return getattr(result, "exit_code", 0)
+        return ExitStatus(getattr(result, "exit_code", ExitStatus.SUCCESS))
     except PublisherError as exc:
         if args.traceback:
             traceback.print_exc(file=env.stderr)
@@ -362,17 +331,17 @@ def run(argv: list[str] | None = None, env: Environment | None = None) -> int:
         return exc.exit_code
     except KeyboardInterrupt:
         print("publisher: interrupted; the previous output, if any, is untouched", file=env.stderr)
-        return 130
+        return ExitStatus.INTERRUPTED
     except MemoryError:
         print("publisher: error: out of memory (try a lower reconstruct.depth or fewer points)",
               file=env.stderr)
-        return 3
+        return ExitStatus.STAGE_FAILED
     except Exception as exc:  # a bug: say so, in one line unless asked
         if args.traceback:
             traceback.print_exc(file=env.stderr)
         print(f"publisher: internal error: {type(exc).__name__}: {exc} (rerun with --traceback and "
               "report it)", file=env.stderr)
-        return 1
+        return ExitStatus.BUG
 
 
 def _terminate(signum, frame):

@@ -1,8 +1,14 @@
 """The project file ``publisher.toml``: a pydantic schema with one docstring per option.
 
 ``load_project(path)`` reads and validates it; every problem becomes a :class:`ConfigError` naming the
-file and the dotted field (``reconstruct.depth``, ``lods.levels.2.ratio``). Paths in the file are
-relative to the file's folder. Unknown keys are errors, so a typo never silently falls back to a default.
+file and the dotted field (``reconstruct.depth``, ``lods.levels.2.ratio``), and every check that needs
+only the file (across sections too) runs here, before any stage. Paths in the file are relative to the
+file's folder. Unknown keys are errors, so a typo never silently falls back to a default.
+
+Each option's docstring says what it does, its default and its trade-off (``publisher init`` copies
+them into the starter file as comments); the measurements behind the defaults are in
+``benchmarks/RESULTS.md``. Sections that steer the build are ``*Settings`` models, the ones that
+describe the object ``*Metadata``.
 """
 
 from __future__ import annotations
@@ -10,29 +16,32 @@ from __future__ import annotations
 import os
 import re
 import tomllib
+import warnings
 from datetime import date
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (BaseModel, ByteSize, ConfigDict, Field, ValidationError, ValidatorFunctionWrapHandler,
+                      field_validator, model_validator)
 
-from .errors import ConfigError
+from .errors import ConfigError, PublisherWarning
+from .licences import normalise_licence, requires_attribution
 
 __all__ = [
-    "Acquisition",
+    "AcquisitionMetadata",
     "ObjectMetadata",
     "InputFile",
-    "Reconstruction",
+    "ReconstructionSettings",
     "LodLevel",
-    "Lods",
+    "LodSettings",
     "TextureSettings",
     "HtmlSettings",
     "PdfSettings",
-    "Outputs",
-    "Budget",
-    "parse_size",
+    "OutputSettings",
+    "BudgetSettings",
     "SegmentSpec",
-    "Segmentation",
+    "AutoSegmentationSettings",
+    "SegmentationSettings",
     "LinkSpec",
     "Rule",
     "Project",
@@ -44,10 +53,6 @@ __all__ = [
 DEFAULT_RATIOS = (0.75, 0.50, 0.25, 0.10, 0.01)
 """The paper's decimation levels (Table 1): 75, 50, 25, 10 and 1 % of the full mesh's faces."""
 
-_SPDX_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9.+-]*( (AND|OR|WITH) [A-Za-z0-9][A-Za-z0-9.+-]*)*$")
-_RIGHTS_URI = re.compile(
-    r"^https?://(rightsstatements\.org/vocab/[A-Za-z-]+/1\.0/?|creativecommons\.org/[a-z/.0-9-]+)$"
-)
 _SLUG = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 
 
@@ -55,21 +60,21 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
 
-class Acquisition(_Section):
+class AcquisitionMetadata(_Section):
     """How the scan was made (shown in the report's provenance section)."""
 
     method: str = ""
-    """Acquisition method, e.g. "photogrammetry", "terrestrial laser scanning", "structured light"."""
+    """Acquisition method, e.g. "photogrammetry", "terrestrial laser scanning"; default empty."""
     instrument: str = ""
-    """Camera or scanner make and model."""
+    """Camera or scanner make and model; default empty."""
     software: str = ""
-    """Software that produced the input (e.g. "Agisoft Metashape 2.1", "CloudCompare 2.13")."""
+    """Software that produced the input (e.g. "Agisoft Metashape 2.1"); default empty."""
     date: str = ""
-    """Date of the survey, ISO 8601 (YYYY, YYYY-MM or YYYY-MM-DD)."""
+    """Date of the survey, ISO 8601 (YYYY, YYYY-MM or YYYY-MM-DD); default empty."""
     operator: str = ""
-    """Who carried out the survey."""
+    """Who carried out the survey; default empty."""
     notes: str = ""
-    """Free text: ground sampling distance, number of images, registration error, ..."""
+    """Free text: ground sampling distance, number of images, registration error, ...; default empty."""
 
     @field_validator("date")
     @classmethod
@@ -100,36 +105,30 @@ class ObjectMetadata(_Section):
     """The heritage object: what every deliverable names on its title page and in its metadata."""
 
     title: str = Field(min_length=1)
-    """Title of the object, e.g. "Doric column, east portico"."""
+    """Title of the object, e.g. "Doric column, east portico" (required)."""
     identifier: str = Field(min_length=1, pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-    """Stable inventory identifier; also the base name of output files (letters, digits, . _ -)."""
+    """Stable inventory identifier; also the base name of output files (letters, digits, . _ -; required)."""
     institution: str = ""
-    """Institution that holds the object or publishes the model."""
+    """Institution that holds the object or publishes the model; default empty."""
     creators: tuple[str, ...] = ()
-    """People or bodies who made the model."""
+    """People or bodies who made the model; default none."""
     date: str = ""
-    """Date of the model (ISO 8601: YYYY, YYYY-MM or YYYY-MM-DD)."""
+    """Date of the model (ISO 8601: YYYY, YYYY-MM or YYYY-MM-DD); default empty."""
     description: str = ""
-    """A paragraph describing the object."""
+    """A paragraph describing the object; default empty."""
     licence: str = Field(min_length=1)
-    """An SPDX licence id ("CC-BY-4.0", "CC0-1.0") or a rights statement URI
-    (https://rightsstatements.org/vocab/InC/1.0/)."""
+    """An SPDX licence id or expression ("CC-BY-4.0", "CC0-1.0", "LicenseRef-..."), a rightsstatements.org
+    URI (https://rightsstatements.org/vocab/InC/1.0/) or the Public Domain Mark URI (required). In
+    Copyright, LicenseRef- and NOASSERTION keep the level meshes out of the deliverable."""
     attribution: str = ""
-    """The credit line required by the licence, shown wherever the model is shown."""
-    acquisition: Acquisition = Acquisition()
-    """Acquisition notes."""
+    """The credit line shown wherever the model is shown; default empty, which a BY licence warns about."""
+    acquisition: AcquisitionMetadata = AcquisitionMetadata()
+    """How the scan was made."""
 
     @field_validator("licence")
     @classmethod
     def _licence(cls, value: str) -> str:
-        if value.startswith(("http://", "https://")):
-            if not _RIGHTS_URI.match(value):
-                raise ValueError(
-                    "a licence URI must be a rightsstatements.org or creativecommons.org address"
-                )
-        elif not _SPDX_ID.match(value):
-            raise ValueError("must be an SPDX licence id such as CC-BY-4.0, or a rights statement URI")
-        return value
+        return normalise_licence(value)
 
     @field_validator("date")
     @classmethod
@@ -141,46 +140,54 @@ class InputFile(_Section):
     """One input scan file (PLY, OBJ, glTF/GLB, LAS/LAZ, E57, XYZ/PTS)."""
 
     path: Path
-    """Path to the file, relative to the project file."""
+    """Path to the file, relative to the project file (required)."""
 
 
-class Reconstruction(_Section):
+class ReconstructionSettings(_Section):
     """Point cloud to surface: normals, screened Poisson, trimming of invented surface, colour transfer.
 
     Skipped when the input is already a mesh (unless ``points_from_mesh`` is set)."""
 
     points_from_mesh: bool = False
-    """Treat a mesh input's vertices as a point cloud and reconstruct anyway."""
+    """Treat a mesh input's vertices as a point cloud and reconstruct anyway; default off (the mesh is
+    used as it is)."""
     normals: Literal["auto", "compute", "keep"] = "auto"
-    """"keep" uses the input's normals, "compute" always estimates them, "auto" keeps them when present."""
+    """"keep" the input's normals, "compute" them always, or "auto" (default): keep them when present.
+    Computed normals are consistent but smooth over the scanner's own."""
     normal_neighbours: int = Field(10, ge=3, le=200)
-    """Neighbourhood size (points) for normal estimation."""
+    """Points in the neighbourhood that estimates a normal; default 10. More is smoother and slower."""
     normal_smoothing: int = Field(0, ge=0, le=20)
-    """Smoothing iterations of the estimated normals."""
+    """Smoothing iterations of the estimated normals; default 0. Smoothing calms noise, rounds edges."""
     depth: int = Field(10, ge=5, le=16)
-    """Octree depth of screened Poisson (the paper compares 8, 9, 10, 12, 14; 10 is the usual choice)."""
+    """Octree depth of screened Poisson; default 10 (the paper compares 8 to 14). Each step up doubles
+    the detail the surface can hold and about quadruples faces, time and memory."""
     full_depth: int = Field(5, ge=2, le=12)
-    """Depth up to which the octree is complete."""
+    """Depth up to which the octree is complete; default 5. Higher fills empty space at a cost in time."""
     samples_per_node: float = Field(1.5, gt=0, le=50)
-    """Minimum number of points per octree node; raise it for noisy clouds."""
+    """Minimum points per octree node; default 1.5. Raise it for noisy clouds: smoother, less detail."""
     point_weight: float = Field(4.0, ge=0, le=100)
-    """Screening weight: how strongly the surface is pulled to the points (0 = plain Poisson)."""
+    """Screening weight: how strongly the surface is pulled to the points; default 4 (0 = plain
+    Poisson). Higher follows the points more closely, noise included."""
     trim: bool = True
-    """Remove the surface Poisson invents where there were no points."""
+    """Remove the surface Poisson invents where there were no points; default on. Off keeps a closed
+    surface, with invented parts."""
     trim_spacing_factor: float = Field(4.0, gt=0, le=100)
-    """Faces with a vertex farther from its nearest input point than this many local point spacings
-    (mean distance to 6 neighbours, clipped to 1-3 times the median) are removed."""
+    """Faces with a vertex farther than this many local point spacings from every input point are
+    removed; default 4. Lower trims closer to the points and may open holes in sparse parts."""
     trim_max_fraction: float = Field(0.01, gt=0, le=0.5)
-    """Upper bound of the trim distance as a fraction of the bounding-box diagonal."""
+    """Upper bound of the trim distance as a fraction of the bounding-box diagonal; default 0.01. Higher
+    keeps more surface over gaps in sparse clouds."""
     min_component_fraction: float = Field(0.005, ge=0, le=0.5)
-    """After trimming, connected pieces with fewer than this fraction of the faces are removed."""
+    """After trimming, connected pieces with fewer than this share of the faces are removed; default
+    0.005. Higher cleans more debris and may drop small real parts."""
     min_points: int = Field(100, ge=4)
-    """A cloud with fewer points is refused as input."""
+    """A cloud with fewer points is refused as input; default 100."""
     threads: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
-    """Threads for Poisson (use 1 on a machine whose cores are shared: it collapses otherwise)."""
+    """Threads for Poisson; default every core. Use 1 on a machine whose cores are shared with other
+    work (more threads than free cores is slower than one)."""
 
     @model_validator(mode="after")
-    def _depths(self) -> "Reconstruction":
+    def _depths(self) -> "ReconstructionSettings":
         if self.full_depth > self.depth:
             raise ValueError("full_depth: must not exceed depth")
         return self
@@ -190,13 +197,15 @@ class LodLevel(_Section):
     """One level of detail: a share of the full mesh's faces, or a face count."""
 
     name: str | None = Field(None, pattern=_SLUG.pattern)
-    """ASCII name used in file names; defaults to "d75" for ratio 0.75, "f20000" for 20000 faces."""
+    """ASCII name used in file names; default from the target: "d75" for ratio 0.75, "df20000" for
+    20000 faces ("r..." for remesh)."""
     ratio: float | None = Field(None, gt=0, lt=1)
-    """Target share of the full mesh's faces (0.25 = 25 %)."""
+    """Target share of the full mesh's faces (0.25 = 25 %); give this or ``faces``."""
     faces: int | None = Field(None, ge=4)
-    """Target face count."""
+    """Target face count; give this or ``ratio``."""
     method: Literal["quadric", "remesh"] = "quadric"
-    """"quadric": quadric edge collapse; "remesh": resample the surface, then re-transfer colour."""
+    """"quadric" (default): quadric edge collapse, keeps the scan's vertices; "remesh": resamples the
+    surface into even triangles, then re-transfers colour (slower, loses sharp detail)."""
 
     @model_validator(mode="after")
     def _one_target(self) -> "LodLevel":
@@ -214,28 +223,32 @@ class LodLevel(_Section):
         return f"{prefix}f{self.faces}"
 
 
-class Lods(_Section):
+class LodSettings(_Section):
     """Levels of detail made from the full-resolution mesh."""
 
     levels: tuple[LodLevel, ...] = tuple(LodLevel(ratio=r) for r in DEFAULT_RATIOS)
-    """The levels, largest first (default: 75, 50, 25, 10 and 1 % by quadric edge collapse)."""
+    """The levels, largest first; default 75, 50, 25, 10 and 1 % by quadric edge collapse."""
     cascade: bool = True
-    """Decimate each level from the previous one (faster) instead of from the full mesh."""
+    """Decimate each level from the previous one; default on. Faster; off decimates every level from
+    the full mesh (slightly closer to it)."""
     preserve_boundary: bool = True
-    """Keep open borders of the surface in place while decimating."""
+    """Keep open borders of the surface in place while decimating; default on. Off spends fewer faces
+    on borders, which then shrink."""
     boundary_weight: float = Field(1.0, gt=0, le=1000)
-    """How strongly borders are kept (MeshLab's boundary weight)."""
+    """How strongly borders are kept (MeshLab's boundary weight); default 1."""
     quality_threshold: float = Field(0.3, ge=0, le=1)
-    """Penalise collapses that create thin triangles (0..1)."""
+    """Penalise collapses that create thin triangles (0..1); default 0.3. Higher: rounder triangles,
+    slightly larger deviation."""
     preserve_normals: bool = True
-    """Refuse collapses that flip face normals."""
+    """Refuse collapses that flip face normals; default on. Off decimates further, with folds."""
     planar_quadric: bool = True
-    """Add planar quadrics: better triangles on flat areas."""
+    """Add planar quadrics; default on: better triangles on flat areas, a little slower."""
     recolour: bool = True
-    """Re-transfer vertex colour from the full-resolution mesh after decimation (always on for remesh)."""
+    """Re-transfer vertex colour from the full-resolution mesh after decimation; default on (always on
+    for remesh). Off is faster; colours then blur with each level."""
     remesh_algorithm: Literal["uniform", "marching_cubes"] = "uniform"
-    """Remesh levels: "uniform" volumetric resampling of the surface, or "marching_cubes" on an APSS
-    implicit surface."""
+    """Remesh levels: "uniform" (default) volumetric resampling of the surface, or "marching_cubes" on
+    an APSS implicit surface (smoother, slower)."""
 
     @field_validator("levels")
     @classmethod
@@ -248,20 +261,29 @@ class Lods(_Section):
             raise ValueError('"full" is reserved for the full-resolution mesh')
         return levels
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every level a build makes: "full", then the configured levels' labels."""
+        return ("full", *(level.label for level in self.levels))
+
 
 class TextureSettings(_Section):
     """UV atlas and colour baked from the full-resolution source (the paper's section 3.4)."""
 
     enabled: bool = True
-    """Bake a texture for each level; when off, levels keep per-vertex colour."""
+    """Bake a texture for each level; default on. Off keeps per-vertex colour: no atlas to compute,
+    colour only as fine as the level's vertices."""
     size: Annotated[int, Field(ge=64, le=16384)] = 2048
-    """Texture width and height in pixels (a power of two is the safe choice)."""
+    """Texture width and height in pixels (a power of two); default 2048. Larger holds finer colour and
+    costs four times the bytes per doubling."""
     padding: int = Field(4, ge=0, le=64)
-    """Texels each chart is grown by, so seams do not bleed."""
+    """Texels each chart is grown by, so seams do not bleed; default 4. More is safer at small mipmap
+    levels and wastes texture space."""
     max_faces: int = Field(300_000, ge=1)
-    """Levels with more faces keep per-vertex colour (their vertices are dense enough)."""
+    """Levels with more faces keep per-vertex colour (their vertices are dense enough); default 300,000."""
     max_chart_area_fraction: float = Field(0.01, gt=0, le=1)
-    """Largest chart as a fraction of the surface area (xatlas' default makes a few huge, slow charts)."""
+    """Largest chart as a fraction of the surface area; default 0.01. Larger charts mean fewer seams and
+    a much slower, less even packing."""
 
     _power_of_two = field_validator("size")(lambda cls, value: _check_power_of_two(value))
 
@@ -270,49 +292,39 @@ class HtmlSettings(_Section):
     """The offline WebGL deliverable: OUT/html/ (folder), OUT/<id>.html (single file), OUT/<id>-email.zip."""
 
     enabled: bool = True
-    """Write the HTML deliverables."""
+    """Write the HTML deliverables; default on."""
     lods: tuple[str, ...] | Literal["auto"] = "auto"
-    """Level names the viewer carries, or "auto": the levels up to ``max_faces``, at most ``max_levels``."""
+    """Level names the viewer carries (e.g. ["d25", "d1"]), or "auto" (default): the levels up to
+    ``max_faces``, at most ``max_levels``."""
     max_faces: int = Field(500_000, ge=100)
-    """With lods = "auto": the largest level (faces) the page carries."""
+    """With lods = "auto": the largest level (faces) the page carries; default 500,000. More detail
+    makes a larger page that opens more slowly."""
     max_levels: int = Field(3, ge=1, le=8)
-    """With lods = "auto": how many levels the page carries (the viewer switches between them); they are
-    spread evenly in face count on a logarithmic scale, e.g. full, d10 and d1."""
+    """With lods = "auto": how many levels the page carries, spread evenly in log(faces) (e.g. full, d10
+    and d1); default 3. More levels switch more smoothly and add bytes."""
     texture_size: int = Field(2048, ge=64, le=8192)
-    """Largest texture edge in the page, in pixels (textures are downscaled to fit)."""
+    """Largest texture edge in the page, in pixels (downscaled to fit); default 2048."""
     texture_quality: int = Field(85, ge=10, le=100)
-    """JPEG quality of the page's textures."""
+    """JPEG quality of the page's textures; default 85. Higher is sharper and larger."""
     position_bits: int = Field(14, ge=8, le=16)
-    """Quantisation of positions along the longest edge of the model (14 bits, as gltfpack: 0.6 mm steps
-    on a 10 m facade, 0.03 mm on a 50 cm bust; 16 bits: four times finer, about 10 % more data)."""
+    """Quantisation of positions along the model's longest edge, in bits; default 14 (as gltfpack:
+    1/16384 of the edge). 16 bits are four times finer and make larger files."""
     uv_bits: int = Field(12, ge=8, le=16)
-    """Quantisation of texture coordinates (12 bits: 1 step per texel of a 4096 px texture)."""
+    """Quantisation of texture coordinates, in bits; default 12 (one step per texel of a 4096 px
+    texture). More bits only help larger textures."""
     codec: Literal["meshopt", "draco", "auto"] = "meshopt"
-    """Geometry compression of the page's levels: "meshopt" (KHR_meshopt_compression; its decoder is
-    inside the viewer), "draco" (KHR_draco_mesh_compression; the page then also carries Draco's decoder,
-    about 85 KB), or "auto": whichever makes the smaller single file, decoder included. Default meshopt
-    because of opening speed: in headless Chromium a 400k-face level decodes in 15 ms with meshopt and
-    250-450 ms with Draco, normals not counted (the target is 50 ms), while Draco makes pages 1-30 %
-    smaller on the shared scans (column 2.13 -> 1.50 MB, 20 % -> 14 % of the PLY, normals computed) and
-    larger on small ones (the decoder). Choose "auto" or "draco" when the file size matters more than
-    opening speed (an e-mail budget)."""
+    """Geometry compression: "meshopt" (default; decodes fastest, its decoder is in the viewer),
+    "draco" (smaller pages on large scans, much slower to decode, adds Draco's decoder to the page) or
+    "auto" (whichever single file is smaller): choose draco or auto when size matters more than speed."""
     normals: Literal["computed", "stored"] = "computed"
-    """Vertex normals of the page's levels. "computed": left out of the data (17-21 % of a level's
-    geometry on the shared scans); the viewer computes them after decoding with the formula of the
-    stored ones (area-weighted face normals summed per vertex) over the whole level, so vertices of
-    different segments or UV charts on the same grid point share one normal and borders and seams shade
-    continuously (vertices kept apart on purpose at one point, hard edges, are drawn smooth). It costs
-    decode time (a small WebAssembly module does the sums): the column's 400k-face level decodes in
-    32 ms in headless Chromium on a busy 2-core machine, 14.5 ms of it the normals (17 ms with stored
-    normals on a quiet one). "stored": the scan's own normals are
-    carried (8-bit octahedral), or the computed ones when it has none: the choice when opening speed
-    matters more than size."""
+    """Vertex normals of the page's levels: "computed" (default) after decoding from the faces, welded
+    across segment borders and seams (smaller pages, slower to open); "stored": the scan's own (8-bit
+    octahedral), when opening speed matters more than size."""
     watermark: str = ""
-    """Optional text drawn over the model (e.g. "Preview - not for publication")."""
+    """Text drawn over the model (e.g. "Preview - not for publication"); default none."""
     compress_payload: bool = True
-    """Gzip each level's model data, and the single file's viewer script, and write the gzip bytes
-    almost raw in the single file's blocks (a windows-1252 page; unpacked with DecompressionStream);
-    off: plain base64 and an inline viewer, for debugging."""
+    """Gzip the model data and the single file's viewer script, written almost raw in a windows-1252
+    page; default on. Off: plain base64 and an inline viewer (larger; for debugging)."""
 
     _power_of_two = field_validator("texture_size")(lambda cls, value: _check_power_of_two(value))
 
@@ -321,77 +333,68 @@ class PdfSettings(_Section):
     """The 3D PDF report: OUT/<id>.pdf, with the model's segments as parts of the model tree."""
 
     enabled: bool = True
-    """Write the PDF report."""
+    """Write the PDF report; default on."""
     engine: Literal["auto", "latex", "native"] = "auto"
-    """"latex": media9 compiled by lualatex or pdflatex (never with shell escape); "native": pages drawn
-    by reportlab, 3D objects added by pikepdf (no TeX needed); "auto": latex when a TeX engine with
-    media9 is installed, native otherwise."""
+    """"latex": media9 compiled by TeX (never with shell escape); "native": pages by reportlab, 3D by
+    pikepdf (no TeX needed); "auto" (default): latex when TeX with media9 is installed, else native."""
     tex_engine: Literal["auto", "lualatex", "pdflatex"] = "auto"
-    """The TeX program of the latex engine; "auto" prefers lualatex (Unicode fonts: Greek and more),
-    else pdflatex (Latin scripts only; other characters are replaced by a visible placeholder)."""
+    """The latex engine's TeX program; "auto" (default) prefers lualatex (Unicode fonts), else pdflatex
+    (faster; Latin scripts only, other characters become a visible placeholder)."""
     tex_timeout: float = Field(120.0, gt=0, le=3600)
-    """Seconds one TeX run may take before the build fails."""
+    """Seconds one TeX run may take before the build fails; default 120."""
     lod: str = "auto"
-    """The level embedded in the PDF: a level name ("d25", "full"), or "auto": the largest level whose
-    U3D stream (after Flate compression) stays under ``max_u3d_bytes``."""
+    """The level embedded: a level name ("d25", "full"), or "auto" (default): the largest level whose
+    compressed U3D stays under ``max_u3d_bytes``."""
     max_u3d_bytes: int = Field(10_000_000, ge=1_000)
-    """With lod = "auto": the size cap of the compressed U3D stream, in bytes (10 MB keeps the report
-    under common e-mail attachment limits)."""
+    """With lod = "auto": the cap of the compressed U3D stream, in bytes; default 10,000,000 (keeps the
+    report under common e-mail attachment limits). Higher embeds more detail."""
     normals: bool = False
-    """Store per-vertex normals in the U3D; off by default: viewers recompute them from the faces
-    (with the file's crease parameters) and normals cost about a third of the stream."""
+    """Store per-vertex normals in the U3D; default off: viewers recompute them from the faces, and
+    stored normals make the stream much larger."""
     position_step: float | Literal["auto", "off"] = "auto"
-    """Snap positions to a grid of this step (scan units), rounded down to a power of two so the
-    values stay exact in F32 and compress well; progressive meshes are coded on this grid. "auto":
-    1/2^14 of the bounding-box diagonal rounded down (at most 0.18 mm on a 3 m column, 0.04 mm on a
-    65 cm bust): three to six times finer than MeshLab's U3D export (its quality 500 is about
-    1/2^12.7 of the diagonal) and under 1/40 of the median edge of the shared scans; "off": keep the
-    float32 positions (base meshes only)."""
+    """Grid positions are snapped to (scan units, rounded down to a power of two; progressive meshes are
+    coded on it); "auto" (default): 1/2^14 of the diagonal, finer than MeshLab's export; "off": float32
+    positions (base meshes only, larger)."""
     colour_bits: int = Field(6, ge=1, le=8)
-    """Bits kept per colour channel of vertex colours (6: 64 levels, invisible on scan colour; 8:
-    exact); fewer bits mean a smaller palette, so shorter colour indices."""
+    """Bits kept per channel of vertex colours; default 6 (64 levels, invisible on scan colour). 8 is
+    exact and makes longer colour indices."""
     mesh_encoding: Literal["progressive", "base"] = "progressive"
-    """How each segment's mesh is coded in the U3D: "progressive" (what Acrobat's and MeshLab's own
-    exporters write: a small base mesh plus one vertex split per vertex, positions quantised to
-    ``position_step`` and texture coordinates to 2^-14, coded as differences along the surface with
-    the colours: two to four times smaller) for every mesh without stored normals; "base": every mesh
-    as one base mesh (plain float32 values), split into sub-models (``split_models``). Progressive
-    needs a position_step other than "off"."""
+    """"progressive" (default; what Acrobat's and MeshLab's exporters write): a small base mesh plus one
+    vertex split per vertex, several times smaller, for every mesh without stored normals; "base": plain
+    float32 base meshes cut into sub-models (``split_models``). Progressive needs a position_step."""
     split_models: bool = True
-    """Cut each segment written as a base mesh into sub-models of fewer than 16,383 vertices under a
-    group node named by the segment id, so every face index is arithmetic-coded in a small static
-    context (the standard writes larger index arrays as plain 32-bit values). Views hide or show the
-    group and all its sub-models together."""
+    """Cut each base-mesh segment into sub-models of under 16,383 vertices under a group node, so face
+    indices are arithmetic-coded; default on. Off writes large index arrays as plain 32-bit values."""
     piece_vertices: int = Field(4096, ge=64, le=0x3FFE)
-    """With split_models: the most vertices one sub-model holds; each face index then costs
-    log2(piece_vertices) bits (12 for 4096), while smaller pieces repeat more vertices on their cuts."""
+    """With split_models: the most vertices one sub-model holds; default 4096 (12 bits per face index).
+    Smaller pieces mean shorter indices and more vertices repeated on their cuts."""
     texture: bool = True
-    """Embed the level's texture when it has one (else, or when off, vertex colours are used)."""
+    """Embed the level's texture when it has one; default on. Off (or no texture) uses vertex colours."""
     texture_size: int = Field(2048, ge=64, le=8192)
-    """Largest texture edge embedded in the U3D, in pixels (downscaled to fit; a power of two)."""
+    """Largest texture edge embedded in the U3D, in pixels (downscaled to fit; a power of two); default 2048."""
     texture_quality: int = Field(85, ge=10, le=100)
-    """JPEG quality of the embedded texture."""
+    """JPEG quality of the embedded texture; default 85. Higher is sharper and larger."""
     poster_size: tuple[int, int] = (1600, 1200)
-    """Width and height in pixels of the poster: the rendered picture every non-Adobe viewer and every
-    printout shows in place of the 3D model."""
+    """Width and height in pixels of the poster, the picture non-Adobe viewers and printouts show in
+    place of the 3D model; default [1600, 1200]. Larger is sharper and makes the PDF larger."""
     background: tuple[int, int, int] = (255, 255, 255)
-    """Background colour (0-255 RGB) of the 3D view and the poster."""
+    """Background colour (0-255 RGB) of the 3D view and the poster; default white."""
     lighting: Literal["CAD", "HeadLamp", "White", "Day", "Night", "Hard", "Primary", "Blue", "Red",
                       "Cube", "Artwork"] = "CAD"
-    """Lighting scheme of the 3D view."""
+    """Lighting scheme of the 3D view; default "CAD"."""
     ghost_opacity: float = Field(0.15, ge=0, le=1)
-    """Opacity of the other segments in a segment's "ghost the others" view."""
+    """Opacity of the other segments in a segment's "ghost the others" view; default 0.15."""
     html_location: str = ""
-    """Where readers find the HTML bundle (a URL or a path on the delivery medium), named on the
-    "how to view in 3D" page; empty: "html/index.html and <id>.html beside this PDF"."""
+    """Where readers find the HTML bundle (a URL or a path on the delivery medium), named on the "how to
+    view in 3D" page; default empty: "html/index.html and <id>.html beside this PDF"."""
     allow_printing: bool = True
-    """With an owner password: whether readers may print."""
+    """With an owner password: whether readers may print; default yes."""
     allow_copying: bool = False
-    """With an owner password: whether readers may copy text and images."""
+    """With an owner password: whether readers may copy text and images; default no."""
     allow_changes: bool = False
-    """With an owner password: whether readers may modify, annotate or fill in the document."""
+    """With an owner password: whether readers may modify, annotate or fill in the document; default no."""
     owner_password: str = ""
-    """Encrypt the PDF (AES-256) with these permissions; empty: no encryption, no restrictions."""
+    """Encrypt the PDF (AES-256) with these permissions; default empty: no encryption, no restrictions."""
 
     _power_of_two = field_validator("texture_size")(lambda cls, value: _check_power_of_two(value))
 
@@ -442,11 +445,11 @@ class BandRule(_Section):
 
     kind: Literal["band"]
     axis: Literal["x", "y", "z"] = "z"
-    """The axis the heights are measured along (usually the up axis)."""
+    """The axis the heights are measured along; default "z" (usually the up axis)."""
     min: float = float("-inf")
-    """Lower height (scan units); omit for no lower bound."""
+    """Lower height (scan units); default none (no lower bound)."""
     max: float = float("inf")
-    """Upper height (scan units); omit for no upper bound."""
+    """Upper height (scan units); default none (no upper bound)."""
 
     @model_validator(mode="after")
     def _ordered(self) -> "BandRule":
@@ -467,7 +470,8 @@ class PlaneRule(_Section):
     thickness: float = Field(gt=0)
     """Width of the slab around the plane (scan units)."""
     max_angle: float = Field(30.0, gt=0, le=90)
-    """Largest angle between a face's normal and the plane's normal (degrees; either orientation)."""
+    """Largest angle between a face's normal and the plane's normal (degrees; either orientation);
+    default 30. Larger takes rougher parts of the surface."""
 
 
 class BoxRule(_Section):
@@ -491,9 +495,9 @@ class CylinderRule(_Section):
     radius: float = Field(gt=0)
     """Radius (scan units)."""
     min: float = float("-inf")
-    """Lowest position along the axis from ``point`` (scan units)."""
+    """Lowest position along the axis from ``point`` (scan units); default none (uncapped)."""
     max: float = float("inf")
-    """Highest position along the axis from ``point``."""
+    """Highest position along the axis from ``point``; default none (uncapped)."""
 
 
 class SphereRule(_Section):
@@ -538,25 +542,26 @@ class SegmentSpec(_Section):
     name: str = Field(min_length=1)
     """The human name shown in tables and panels."""
     description: str = ""
-    """A sentence or paragraph about the part."""
+    """A sentence or paragraph about the part; default empty."""
     material: str = ""
-    """Material (e.g. "Carrara marble")."""
+    """Material (e.g. "Carrara marble"); default empty."""
     period: str = ""
-    """Construction period or date (e.g. "12th century", "1560-1572")."""
+    """Construction period or date (e.g. "12th century", "1560-1572"); default empty."""
     notes: str = ""
-    """Further notes (condition, restorations, ...)."""
+    """Further notes (condition, restorations, ...); default empty."""
     colour: tuple[int, int, int] | str | None = None
     """Display colour: [r, g, b] (0-255) or "#rrggbb"; default: a palette colour."""
     links: tuple[LinkSpec, ...] = ()
-    """External links (archive records, bibliography)."""
+    """External links (archive records, bibliography); default none."""
     metadata: dict[str, str] = {}
-    """Further key/value facts shown with the segment."""
+    """Further key/value facts shown with the segment; default none."""
     input: Path | None = None
-    """This segment's own input file (e.g. exported by CloudCompare's Segment tool)."""
+    """This segment's own input file (e.g. exported by CloudCompare's Segment tool); default none."""
     rule: Rule | None = None
-    """A geometric rule choosing the faces."""
+    """A geometric rule choosing the faces (a table with ``kind`` = "halfspace", "band", "plane", "box",
+    "cylinder" or "sphere"); default none."""
     labels: tuple[int, ...] = ()
-    """Values of the label attribute (``segmentation.attribute``) that belong to this segment."""
+    """Values of the label attribute (``segmentation.attribute``) that belong to this segment; default none."""
 
     @field_validator("colour")
     @classmethod
@@ -585,96 +590,86 @@ class SegmentSpec(_Section):
         return "labels" if self.labels else "rest"
 
 
-class AutoSegmentation(_Section):
-    """``publisher segment --auto``: proposals for a person to name and edit."""
+class AutoSegmentationSettings(_Section):
+    """``publisher segment``: proposals for a person to name and edit."""
 
     method: Literal["planes", "regions", "components"] = "planes"
-    """"planes": principal planes by RANSAC; "regions": region growing on face normals (parts meet at
-    creases); "components": connected pieces."""
+    """"planes" (default): principal planes by RANSAC (walls, floors, facets); "regions": region growing
+    on face normals (parts meet at creases); "components": connected pieces."""
     max_planes: int = Field(12, ge=1, le=64)
-    """planes: how many planes to look for at most."""
+    """planes: how many planes to look for at most; default 12. More finds smaller facets, slower."""
     distance: float = Field(0.01, gt=0, le=0.5)
-    """planes: inlier distance as a fraction of the bounding-box diagonal."""
+    """planes: inlier distance as a fraction of the bounding-box diagonal; default 0.01. Larger takes
+    rougher surfaces into a plane."""
     max_angle: float = Field(20.0, gt=0, le=90)
-    """planes: largest angle (degrees) between an inlier face's normal and the plane's; regions: the
-    largest turn of the normal across an edge inside a region is ``max_angle`` / 2."""
+    """planes: largest angle (degrees) between an inlier face's normal and the plane's; regions: twice
+    the largest turn of the normal across an edge inside a region; default 20. Larger: fewer, bigger parts."""
     min_share: float = Field(0.01, ge=0, le=0.5)
-    """Parts with less of the surface area join the "rest" part."""
+    """Parts with less of the surface area join the "rest" part; default 0.01."""
     iterations: int = Field(400, ge=10, le=100_000)
-    """planes: RANSAC hypotheses per plane."""
+    """planes: RANSAC hypotheses per plane; default 400. More finds better planes, slower."""
     seed: int = 0
-    """Random seed (the same seed gives the same proposal)."""
+    """Random seed; default 0 (the same seed gives the same proposal)."""
 
 
-class Segmentation(_Section):
+class SegmentationSettings(_Section):
     """How segments are made and kept through the levels of detail."""
 
-    auto: AutoSegmentation = AutoSegmentation()
-    """Settings of automatic proposals."""
+    auto: AutoSegmentationSettings = AutoSegmentationSettings()
+    """Settings of automatic proposals (``publisher segment``)."""
 
     attribute: str = "label"
-    """The input's label attribute for segments chosen by ``labels``: per-face labels, or the name of
-    a per-vertex scalar field (e.g. CloudCompare's "scalar_Classification")."""
+    """The input's label attribute for segments chosen by ``labels``: per-face labels, or the name of a
+    per-vertex scalar field (e.g. CloudCompare's "scalar_Classification"); default "label"."""
     cut: bool = True
-    """Cut faces exactly on the planes of halfspace and band rules."""
+    """Cut faces exactly on the planes of halfspace and band rules; default on. Off keeps whole faces:
+    borders follow the triangles (ragged)."""
     borders: Literal["exact", "follow"] = "exact"
-    """"exact": every level keeps the full mesh's segment borders vertex for vertex (no crack can
-    open; borders cost faces at low levels); "follow": the whole mesh is decimated at once and borders
-    follow the faces (no cracks either; borders get ragged)."""
+    """"exact" (default): every level keeps the full mesh's segment borders vertex for vertex (no
+    cracks; borders cost faces at low levels); "follow": the whole mesh is decimated at once and borders
+    follow the faces (no cracks either; ragged borders)."""
 
 
-class Outputs(_Section):
+class OutputSettings(_Section):
     """What the build writes."""
 
     lod_meshes: tuple[Literal["ply", "glb"], ...] = ("ply", "glb")
-    """Mesh files written for every level under ``lods/``: "ply" (binary PLY naming its texture file:
-    the input's own JPEG or PNG, once, when the levels share it unchanged; ``<level>.png`` when baked)
-    and "glb" (glTF 2.0 binary, texture embedded, one node per segment)."""
+    """Mesh files written for every level under ``lods/``; default both: "ply" (binary PLY naming its
+    texture file) and "glb" (glTF 2.0 binary, texture embedded, one node per segment)."""
     redistribution: Literal["auto", "allowed", "forbidden"] = "auto"
-    """Whether the level meshes (``lods/``) may be handed on: "auto" decides from ``object.licence``
-    (left out for rightsstatements.org In Copyright statements, "LicenseRef-" licences and
-    "NOASSERTION"; kept for open licences); the PDF and HTML deliverables are written either way."""
+    """Whether the level meshes (``lods/``) may be handed on; "auto" (default) decides from
+    ``object.licence`` (withheld for In Copyright statements, "LicenseRef-" and "NOASSERTION"); the PDF
+    and HTML deliverables are written either way."""
     report: bool = True
-    """Write ``report/`` (deviation.json, .csv, .md; sizes.json, .csv, .md)."""
+    """Write ``report/`` (deviation and sizes as JSON, CSV and Markdown); default on."""
     bag: bool = False
-    """Package the output folder as a BagIt bag (payload under ``data/``, rights, licence and
-    identifier in ``bag-info.txt``); ``publisher build --bag`` turns it on."""
+    """Package the output folder as a BagIt bag (payload under ``data/``, rights and identifier in
+    ``bag-info.txt``); default off (``publisher build --bag`` turns it on)."""
 
 
-class Budget(_Section):
+_SIZE_HINT = "write e.g. 10MB, 9.5 MB, 800kB, 25MiB or a number of bytes"
+
+
+class BudgetSettings(_Section):
     """A size budget for the e-mail deliverable ``<id>-email.zip`` (the single-file page, zipped)."""
 
-    email: int | None = None
-    """Largest size of the e-mail zip, in bytes or as text ("10MB", "9.5 MB", "25MiB"; kB/MB/GB are
-    powers of 1000, KiB/MiB/GiB of 1024); the build carries the largest level, then the largest
-    texture size, whose zip fits, and says what it chose and why. Unset: no budget (``publisher
-    build --budget`` sets it)."""
+    email: ByteSize | None = None
+    """Largest size of the e-mail zip: bytes, or "10MB", "9.5 MB", "800kB" (powers of 1000), "25MiB"
+    (of 1024); the build carries the largest level, then texture size, that fits. Default unset: no
+    budget (``publisher build --budget`` sets it)."""
 
-    @field_validator("email", mode="before")
+    @field_validator("email", mode="wrap")
     @classmethod
-    def _size(cls, value):
-        if isinstance(value, str):
-            return parse_size(value)
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and not value >= 1:
+    def _size(cls, value, handler: ValidatorFunctionWrapHandler):
+        if isinstance(value, bool) or isinstance(value, float):
+            raise ValueError(f"not a size: {value!r} ({_SIZE_HINT})")
+        try:
+            size = handler(value)
+        except ValidationError:
+            raise ValueError(f"not a size: {value!r} ({_SIZE_HINT})") from None
+        if size is not None and size < 1:
             raise ValueError("must be a positive size")
-        return value
-
-
-_SIZE = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*([kmgt]?i?b?)\s*$", re.IGNORECASE)
-_UNITS = {"": 1, "B": 1, "K": 1000, "KB": 1000, "M": 1000**2, "MB": 1000**2, "G": 1000**3, "GB": 1000**3,
-          "T": 1000**4, "TB": 1000**4, "KIB": 1024, "MIB": 1024**2, "GIB": 1024**3, "TIB": 1024**4}
-
-
-def parse_size(text: str) -> int:
-    """Bytes of a size such as "10MB", "9.5 MB", "25MiB", "800kB" or "1000000"."""
-    match = _SIZE.match(str(text))
-    factor = _UNITS.get(match.group(2).upper()) if match else None
-    if factor is None:
-        raise ValueError(f"not a size: {text!r} (write e.g. 10MB, 9.5 MB, 25MiB or a number of bytes)")
-    size = int(float(match.group(1)) * factor)
-    if size < 1:
-        raise ValueError("must be a positive size")
-    return size
+        return size
 
 
 class Project(_Section):
@@ -683,19 +678,19 @@ class Project(_Section):
     object: ObjectMetadata
     """The heritage object and its rights."""
     inputs: tuple[InputFile, ...] = ()
-    """The scan files (none when every segment has its own input file)."""
+    """The scan files; default none (then every segment has its own input file)."""
     units: Literal["m", "cm", "mm", "in", "ft", "unknown"] = "unknown"
-    """Units of the scan's coordinates."""
+    """Units of the scan's coordinates; default "unknown" (lengths are then given in "units")."""
     up_axis: Literal["x", "y", "z", "-x", "-y", "-z"] = "z"
     """The axis that points up in the scan."""
-    reconstruct: Reconstruction = Reconstruction()
+    reconstruct: ReconstructionSettings = ReconstructionSettings()
     """Point cloud reconstruction settings."""
     segments: tuple[SegmentSpec, ...] = ()
-    """The object's named parts, in order of precedence (the first segment whose rule takes a face
-    gets it). None: the whole model is one segment."""
-    segmentation: Segmentation = Segmentation()
+    """The object's named parts, in order of precedence (the first segment whose rule takes a face gets
+    it); default none: the whole model is one segment."""
+    segmentation: SegmentationSettings = SegmentationSettings()
     """Segmentation settings."""
-    lods: Lods = Lods()
+    lods: LodSettings = LodSettings()
     """Levels of detail."""
     texture: TextureSettings = TextureSettings()
     """Texture atlas and baking."""
@@ -703,9 +698,9 @@ class Project(_Section):
     """The offline WebGL bundle."""
     pdf: PdfSettings = PdfSettings()
     """The 3D PDF report."""
-    outputs: Outputs = Outputs()
+    outputs: OutputSettings = OutputSettings()
     """Outputs."""
-    budget: Budget = Budget()
+    budget: BudgetSettings = BudgetSettings()
     """Size budget of the e-mail deliverable."""
     base_dir: Path = Path(".")
     """Folder the input paths are relative to (set from the project file's location, not written)."""
@@ -716,6 +711,27 @@ class Project(_Section):
             return [self.base_dir / seg.input for seg in self.segments]
         return [(self.base_dir / item.path) for item in self.inputs]
 
+    def with_overrides(self, *, threads: int | None = None, pdf_engine: str | None = None,
+                       budget: str | int | None = None, bag: bool = False) -> "Project":
+        """This project with the command line's overrides (None or False: the file's own setting):
+        ``reconstruct.threads``, ``pdf.engine``, ``budget.email`` and ``outputs.bag``. Every check of
+        the file runs again; a bad value is a :class:`ConfigError` naming its flag."""
+        sections = {name: getattr(self, name) for name in type(self).model_fields}
+        changes = (("--threads", "reconstruct", "threads", threads), ("--pdf-engine", "pdf", "engine", pdf_engine),
+                   ("--budget", "budget", "email", budget), ("--bag", "outputs", "bag", bag or None))
+        given = [(flag, name, key, value) for flag, name, key, value in changes if value is not None]
+        for flag, name, key, value in given:
+            section = sections[name]
+            try:
+                sections[name] = type(section).model_validate({**dict(section), key: value})
+            except ValidationError as exc:
+                raise ConfigError(_located(exc.errors()[0])[1], where=flag) from None
+        try:
+            return type(self).model_validate(sections)
+        except ValidationError as exc:
+            where, text = _located(exc.errors()[0])
+            raise ConfigError(f"{where}: {text}", where=" ".join(flag for flag, *_ in given)) from None
+
     @model_validator(mode="after")
     def _inputs(self) -> "Project":
         per_segment = bool(self.segments) and self.segments[0].input is not None
@@ -725,6 +741,17 @@ class Project(_Section):
             raise ValueError("inputs: no input; add an [[inputs]] entry with a path")
         if self.budget.email is not None and not self.html.enabled:
             raise ValueError("budget.email: the budget is for the HTML e-mail zip, but html.enabled is false")
+        return self
+
+    @model_validator(mode="after")
+    def _level_names(self) -> "Project":
+        names = self.lods.names
+        if self.html.lods != "auto":
+            missing = [name for name in self.html.lods if name not in names]
+            if missing:
+                raise ValueError(f"html.lods: no level named {', '.join(missing)} (levels: {', '.join(names)})")
+        if self.pdf.lod != "auto" and self.pdf.lod not in names:
+            raise ValueError(f"pdf.lod: no level named {self.pdf.lod} (levels: {', '.join(names)})")
         return self
 
     @field_validator("segments")
@@ -741,6 +768,11 @@ class Project(_Section):
         by_file = [seg.selector == "input" for seg in segments]
         if any(by_file) and not all(by_file):
             raise ValueError("when one segment has its own input file, every segment needs one")
+        by_rule = [seg.id for seg in segments if seg.selector == "rule"]
+        by_labels = [seg.id for seg in segments if seg.selector == "labels"]
+        if by_rule and by_labels:
+            raise ValueError(f"mixes rules ({', '.join(by_rule)}) and label tables ({', '.join(by_labels)}); "
+                             "choose the faces one way")
         seen: dict[int, str] = {}
         for seg in segments:
             for label in seg.labels:
@@ -765,25 +797,39 @@ def _message(error: dict) -> str:
     return text
 
 
+def _located(error: dict) -> tuple[str, str]:
+    """(dotted field, message) of one pydantic error; a check across several options names its field
+    as a "field: " prefix of its message."""
+    where, text = _dotted(error["loc"]), _message(error)
+    match = re.match(r"^([a-z_][a-z0-9_.]*): (.*)$", text, re.S)
+    if match and error["type"] == "value_error":
+        field, text = match.groups()
+        where = f"{where}.{field}" if error["loc"] else field
+    return where, text
+
+
+def _warn_attribution(project: Project, source: Path) -> None:
+    licence = project.object.licence
+    if not project.object.attribution.strip() and requires_attribution(licence):
+        warnings.warn(f"{source}: object.attribution: {licence} requires attribution, but attribution is "
+                      "empty; give the credit line", PublisherWarning, stacklevel=3)
+
+
 def project_from_dict(data: dict, *, source: Path, base_dir: Path | None = None) -> Project:
     """Validate an already-parsed project; errors name ``source`` and the dotted field."""
     if "base_dir" in data:
         raise ConfigError("unknown option", path=source, where="base_dir")
     try:
-        return Project.model_validate({**data, "base_dir": base_dir or source.parent})
+        project = Project.model_validate({**data, "base_dir": base_dir or source.parent})
     except ValidationError as exc:
         first = exc.errors()[0]
-        where = _dotted(first["loc"])
-        text = _message(first)
-        # checks across several options name their field as a "field: " prefix of the message
-        match = re.match(r"^([a-z_][a-z0-9_.]*): (.*)$", text, re.S)
-        if match and first["type"] == "value_error":
-            field, text = match.groups()
-            where = f"{where}.{field}" if first["loc"] else field
+        where, text = _located(first)
         extra = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
         got = first.get("input")
         shown = "" if first["type"] in ("missing", "extra_forbidden") or isinstance(got, (dict, list, tuple)) else f", got {got!r:.60}"
         raise ConfigError(f"{text}{shown}{extra}", path=source, where=where) from None
+    _warn_attribution(project, source)
+    return project
 
 
 def load_project(path: str | Path) -> Project:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from pydantic import BaseModel
 
-from .config import DEFAULT_RATIOS, HtmlSettings, Lods, Outputs, Reconstruction, TextureSettings
+from .config import DEFAULT_RATIOS, HtmlSettings, LodSettings, OutputSettings, ReconstructionSettings, TextureSettings
 from .inspect import ScanFacts
 
 __all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis"]
@@ -126,14 +126,14 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
         "# The scan files, relative to this file.\n"
         f"[[inputs]]\npath = {_toml(rel.as_posix())}\n"
     )
-    recon = Reconstruction()
+    recon = ReconstructionSettings()
     body = _section("reconstruct", recon, {"depth": depth, "threads": os.cpu_count() or 1})
     if not cloud:
         body = "\n# The input is a mesh: reconstruction is skipped unless points_from_mesh = true." + body
-    body += _section("lods", Lods(), skip=("levels",))
+    body += _section("lods", LodSettings(), skip=("levels",))
     body += "\n# The levels of detail, largest first: ratio of the full mesh's faces, or faces = N;\n" \
             "# method = \"remesh\" resamples instead of decimating.\n" + levels
     body += _section("texture", TextureSettings()).lstrip("\n")
     body += _section("html", HtmlSettings())
-    body += _section("outputs", Outputs())
+    body += _section("outputs", OutputSettings())
     return head + body

@@ -202,9 +202,7 @@ def segment_model(mesh: Mesh, project: Project, origin: np.ndarray, cloud: Mesh 
     if mode == "input":
         if cloud is not None and POINT_LABEL in cloud.vertex_scalars:
             mesh = mesh.with_(labels=labels_from_points(mesh, cloud, cloud.vertex_scalars[POINT_LABEL]))
-    elif mode == "labels":
-        if any(s.rule is not None for s in specs):
-            raise ConfigError("mixes rules and label tables; use one way", path=source, where="segments")
+    elif mode == "labels":  # the project's validation refuses rules mixed with label tables
         mesh = _by_labels(mesh, raw_labels(mesh, settings.attribute, cloud, source), specs,
                           settings.attribute, source)
     else:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import AutoSegmentation, Project
+from ..config import AutoSegmentationSettings as AutoSegmentation, Project
 from ..ingest import read_scan, write_ply
 from ..ingest.fuse import fuse_scans
 from ..model import Mesh

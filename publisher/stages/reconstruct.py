@@ -14,7 +14,7 @@ import numpy as np
 import pymeshlab
 from scipy.spatial import cKDTree
 
-from ..config import Reconstruction
+from ..config import ReconstructionSettings as Reconstruction
 from ..errors import InputError, StageError
 from ..meshlab import from_pymeshlab, meshset, to_pymeshlab
 from ..model import Mesh

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from publisher.config import load_project, parse_size
+from publisher.config import load_project
 from publisher.errors import ConfigError
 from tests.conftest import cli, write_project
 
@@ -90,9 +90,3 @@ def test_bad_budget_on_the_command_line(tmp_path, small_column_ply):
     result = cli("build", project, "-o", tmp_path / "out", "--budget", "ten")
     assert result.code == 2 and "publisher: error: --budget: not a size: 'ten'" in result.err
     assert not (tmp_path / "out").exists()
-
-
-@pytest.mark.parametrize("text, size", [("10MB", 10_000_000), ("9.5 MB", 9_500_000), ("25MiB", 25 * 2**20),
-                                        ("800kB", 800_000), ("1000000", 1_000_000), ("2 GiB", 2 * 2**30)])
-def test_parse_size(text, size):
-    assert parse_size(text) == size

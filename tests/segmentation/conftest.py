@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from publisher.config import Reconstruction
+from publisher.config import ReconstructionSettings as Reconstruction
 from publisher.stages.reconstruct import reconstruct
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from publisher.config import Reconstruction
+from publisher.config import ReconstructionSettings as Reconstruction
 from publisher.errors import InputError
 from publisher.model import Mesh
 from publisher.stages.reconstruct import far_area_fraction, reconstruct
