@@ -1,8 +1,10 @@
 """``publisher init``: a commented starter project file written from a scan's statistics.
 
-The file is valid as written (``publisher build`` runs on it), every option is present with its
-docstring as a comment, and the values that depend on the scan are suggested from it: the Poisson
-depth from the point spacing, the units from the size, the levels from the face count.
+The file is valid as written (``publisher build`` runs on it), every section of the schema is there
+and every option is present with its docstring as a comment (``[budget] email``, which has no value
+by default, and a ``[[segments]]`` example with the rule syntax are commented out), and the values
+that depend on the scan are suggested from it: the Poisson depth from the point spacing, the units
+from the format, the levels from the face count, title and identifier from the file name.
 """
 
 from __future__ import annotations
@@ -11,14 +13,19 @@ import json
 import math
 import os
 import re
+import textwrap
+import typing
 from pathlib import Path
 
 from pydantic import BaseModel
 
-from .config import DEFAULT_RATIOS, HtmlSettings, LodSettings, OutputSettings, ReconstructionSettings, TextureSettings
+from .config import (DEFAULT_RATIOS, AcquisitionMetadata, BudgetSettings, HtmlSettings, LodLevel, LodSettings,
+                     ObjectMetadata, OutputSettings, PdfSettings, ReconstructionSettings, Rule, SegmentationSettings,
+                     SegmentSpec, TextureSettings)
+from .ingest import READERS
 from .inspect import ScanFacts
 
-__all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis"]
+__all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis", "scan_name"]
 
 
 def suggest_depth(diagonal: float, spacing: float) -> int:
@@ -29,11 +36,15 @@ def suggest_depth(diagonal: float, spacing: float) -> int:
     return int(min(12, max(8, round(math.log2(diagonal / spacing)))))
 
 
-def guess_units(diagonal: float) -> str:
-    """A guess from the object's size: heritage objects are 0.1 m to 100 m across."""
-    if diagonal > 300:
-        return "mm"
-    return "m" if diagonal < 100 else "unknown"
+UNITS_BY_FORMAT = {"gltf": "m", "e57": "m"}
+"""Formats whose standard fixes the unit: glTF 2.0 (metres) and ASTM E57 (metres). PLY, OBJ, XYZ/PTS
+and LAS (its coordinate system's unit) do not say."""
+
+
+def guess_units(format: str) -> str:
+    """The units of a scan's coordinates when its format says them, else "unknown": a photogrammetric
+    reconstruction has an arbitrary scale, and the object's size cannot tell metres from anything else."""
+    return UNITS_BY_FORMAT.get(format, "unknown")
 
 
 def guess_up_axis(format: str) -> str:
@@ -54,24 +65,104 @@ def _toml(value) -> str:
 def _comment(text: str | None, indent: str = "") -> str:
     if not text:
         return ""
-    return "".join(f"{indent}# {line.strip()}\n" for line in text.strip().splitlines())
+    return "".join(f"{indent}# {line.strip()}".rstrip() + "\n" for line in text.strip().splitlines())
 
 
-def _section(name: str, model: BaseModel, overrides: dict | None = None, skip=()) -> str:
+def _wrapped(text: str, indent: str = "") -> str:
+    """``text`` as comment lines of at most 100 characters, continuation lines indented by two more."""
+    words = " ".join(text.split()).replace(" = ", "\0")  # "key = value" stays on one line
+    lines = textwrap.wrap(words, width=100 - len(indent) - 2, subsequent_indent="  ", break_long_words=False)
+    return "".join(f"# {indent}{line}".replace("\0", " = ") + "\n" for line in lines)
+
+
+_UNSET_EXAMPLES = {"email": "10MB"}
+"""Values shown, commented out, for options that are unset by default."""
+
+
+def _option(key: str, info, value) -> str:
+    """One option as its docstring in comments, then ``key = value`` (commented out when unset)."""
+    if value is None:
+        return _comment(info.description) + f"# {key} = {_toml(_UNSET_EXAMPLES.get(key, ''))}\n"
+    return _comment(info.description) + f"{key} = {_toml(value)}\n"
+
+
+def _section(name: str, model: BaseModel, overrides: dict | None = None, skip=(), doc: str | None = None) -> str:
+    """``[name]`` with the model's docstring as a comment, then every option but the nested sections
+    and ``skip``."""
     overrides = overrides or {}
-    doc = type(model).__doc__
-    out = [f"\n{_comment(doc)}[{name}]\n"]
+    out = [f"\n{_comment(doc or type(model).__doc__)}[{name}]\n"]
     for key, info in type(model).model_fields.items():
-        if key in skip:
-            continue
         value = overrides.get(key, getattr(model, key))
-        out.append(_comment(info.description) + f"{key} = {_toml(value)}\n")
+        if key in skip or isinstance(value, BaseModel):
+            continue
+        out.append(_option(key, info, value))
     return "".join(out)
 
 
-def _identifier(stem: str) -> str:
-    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", stem).strip("-._")
+SCAN_SUFFIXES = frozenset(READERS) | {".copc", ".gz", ".bz2", ".xz", ".zst", ".zip", ".tar", ".drc"}
+"""What :func:`scan_name` strips off a file name: the readers' extensions, COPC's ``.copc`` and archive
+or compression suffixes (``statue.copc.laz``, ``scan.ply.gz``)."""
+
+
+def scan_name(path: Path) -> str:
+    """The file name without its scan suffixes: ``statue_scan.copc.laz`` -> ``statue_scan``."""
+    name = Path(path).name
+    while True:
+        stem, dot, suffix = name.rpartition(".")
+        if not dot or not stem or f".{suffix.lower()}" not in SCAN_SUFFIXES:
+            return name
+        name = stem
+
+
+def _title(name: str) -> str:
+    return re.sub(r"\s+", " ", name.replace("_", " ")).strip() or "object"
+
+
+def _identifier(name: str) -> str:
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-._")
     return slug or "object"
+
+
+def _syntax(annotation) -> str:
+    """How a value of a rule option is written: [x, y, z], a number or the allowed strings."""
+    if annotation == tuple[float, float, float]:
+        return "[x, y, z]"
+    if typing.get_origin(annotation) is typing.Literal:
+        return " | ".join(_toml(v) for v in typing.get_args(annotation))
+    return "<number>"
+
+
+def _rules_help() -> str:
+    """Every rule kind of the schema: its options' syntax and its docstring, as comment lines."""
+    out = ["# Rules: rule = { kind = ..., <options> } (lengths in scan units, in the file's coordinates; options\n"
+           "# with a default may be left out):\n"]
+    for model in typing.get_args(typing.get_args(Rule)[0]):
+        fields = model.model_fields
+        options = ", ".join(f"{key} = {_syntax(info.annotation)}" for key, info in fields.items())
+        out.append(f"#   {{ {options} }}\n")
+        out.append(_wrapped(model.__doc__, "    "))
+    return "".join(out)
+
+
+def _segments_example(facts: ScanFacts, up_axis: str) -> str:
+    """A commented ``[[segments]]`` example: two parts split half-way up the model, with every option
+    of a segment and the rule syntax."""
+    axis = up_axis.lstrip("-")
+    index = "xyz".index(axis)
+    middle = (facts.bounds_min[index] + facts.bounds_max[index]) / 2
+    out = ["\n# The object's named parts (none: the whole model is one segment). Each segment takes the faces\n"
+           "# of a rule, of values of the input's label attribute (labels = [...]) or of an input file of\n"
+           "# its own; one segment with none of these takes the faces no other takes. Earlier segments win.\n"
+           "# Options of a segment:\n"]
+    for key, info in SegmentSpec.model_fields.items():
+        out.append(_wrapped(f"{key}: {info.description}", "  "))
+    out.append(_rules_help())
+    out.append("# Example: the lower and upper halves along the up axis (remove the leading # to use it).\n")
+    out.append(f'#[[segments]]\n#id = "lower"\n#name = "Lower part"\n#description = ""\n'
+               f'#rule = {{ kind = "band", axis = "{axis}", max = {middle:.6g} }}\n#\n'
+               f'#[[segments]]\n#id = "upper"\n#name = "Upper part"\n'
+               f'#rule = {{ kind = "band", axis = "{axis}", min = {middle:.6g} }}\n')
+    return "".join(out)
 
 
 def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
@@ -99,31 +190,26 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
                      "matching the point spacing)")
     levels = "".join(
         f"[[lods.levels]]\nratio = {r}\n# about {int(r * expected_faces):,} faces\n\n" for r in DEFAULT_RATIOS)
+    units = guess_units(facts.format)
+    why_units = (f"{facts.format} coordinates are in {units} by the format's standard" if units != "unknown" else
+                 f"{facts.format} files do not say, and a scan's scale may be arbitrary; lengths are then given in "
+                 "\"units\": set m, cm or mm if you know")
+    name = scan_name(scan_path)
+    obj = ObjectMetadata(title=_title(name), identifier=_identifier(name),
+                         licence="https://rightsstatements.org/vocab/InC/1.0/")
     head = (
         "# heritage-publisher project file (TOML). Written by `publisher init`; edit, then run\n"
         "#   publisher build publisher.toml -o out\n#\n"
         + "".join(f"# {line}\n" for line in stats)
-        + "\n# Units of the scan's coordinates: m, cm, mm, in, ft or unknown (guessed from the size).\n"
-        f"units = {_toml(guess_units(facts.diagonal))}\n"
+        + "\n# Units of the scan's coordinates: m, cm, mm, in, ft or unknown.\n"
+        + _wrapped(f"({why_units}.)")
+        + f"units = {_toml(units)}\n"
         "# The axis that points up in the scan: x, y, z, -x, -y, -z (glTF and most OBJ files: y).\n"
         f"up_axis = {_toml(guess_up_axis(facts.format))}\n"
-        "\n# The heritage object: shown on the title page and stored in every deliverable's metadata.\n"
-        "[object]\n"
-        "# Title of the object.\n"
-        f"title = {_toml(scan_path.stem.replace('_', ' '))}\n"
-        "# Stable inventory identifier; also the base name of output files (letters, digits, . _ -).\n"
-        f"identifier = {_toml(_identifier(scan_path.stem))}\n"
-        "# Institution that holds the object or publishes the model.\ninstitution = \"\"\n"
-        "# People or bodies who made the model.\ncreators = []\n"
-        "# Date of the model (ISO 8601).\ndate = \"\"\n"
-        "# A paragraph describing the object.\ndescription = \"\"\n"
-        "# SPDX licence id (CC-BY-4.0, CC0-1.0, ...) or rights statement URI. Until you know, the\n"
-        "# most restrictive statement: In Copyright.\n"
-        "licence = \"https://rightsstatements.org/vocab/InC/1.0/\"\n"
-        "# The credit line required by the licence.\nattribution = \"\"\n\n"
-        "# How the scan was made.\n[object.acquisition]\n"
-        "method = \"\"\ninstrument = \"\"\nsoftware = \"\"\ndate = \"\"\noperator = \"\"\nnotes = \"\"\n\n"
-        "# The scan files, relative to this file.\n"
+        + _section("object", obj, doc=f"{ObjectMetadata.__doc__}\nThe licence is the most restrictive statement, "
+                   "In Copyright, until you state the real one.")
+        + _section("object.acquisition", AcquisitionMetadata())
+        + "\n# The scan files, relative to this file.\n"
         f"[[inputs]]\npath = {_toml(rel.as_posix())}\n"
     )
     recon = ReconstructionSettings()
@@ -131,9 +217,15 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     if not cloud:
         body = "\n# The input is a mesh: reconstruction is skipped unless points_from_mesh = true." + body
     body += _section("lods", LodSettings(), skip=("levels",))
-    body += "\n# The levels of detail, largest first: ratio of the full mesh's faces, or faces = N;\n" \
-            "# method = \"remesh\" resamples instead of decimating.\n" + levels
+    body += "\n" + _comment(LodSettings.model_fields["levels"].description) + "# Options of a level:\n" \
+        + "".join(_wrapped(f"{key}: {info.description}", "  ") for key, info in LodLevel.model_fields.items()) \
+        + levels
     body += _section("texture", TextureSettings()).lstrip("\n")
     body += _section("html", HtmlSettings())
+    body += _section("pdf", PdfSettings())
     body += _section("outputs", OutputSettings())
+    body += _section("budget", BudgetSettings())
+    body += _section("segmentation", SegmentationSettings())
+    body += _section("segmentation.auto", SegmentationSettings().auto)
+    body += _segments_example(facts, guess_up_axis(facts.format))
     return head + body

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+import os
+import stat
 import tomllib
+from pathlib import Path
 
-from publisher.config import Project, load_project
-from publisher.starter import guess_units, suggest_depth
+import numpy as np
+import pytest
+from pydantic import BaseModel
+
+from publisher.config import Project, load_project, project_from_dict
+from publisher.starter import guess_units, scan_name, suggest_depth
 from tests.conftest import cli, sha256
+
+SECTIONS = ("[object]", "[object.acquisition]", "[[inputs]]", "[reconstruct]", "[lods]", "[[lods.levels]]",
+            "[texture]", "[html]", "[pdf]", "[outputs]", "[budget]", "[segmentation]", "[segmentation.auto]",
+            "#[[segments]]")
 
 
 def test_starter_is_valid_and_commented(tmp_path, small_column_ply):
@@ -39,4 +50,102 @@ def test_init_refuses_to_overwrite(tmp_path, small_column_ply):
 def test_suggestions():
     assert suggest_depth(3.2, 0.003) == 10  # 2**10 cells of 3.1 mm across a 3.2 m diagonal
     assert suggest_depth(1.0, 1.0) == 8 and suggest_depth(1e6, 1e-3) == 12
-    assert guess_units(3.0) == "m" and guess_units(2500.0) == "mm"
+
+
+def test_units_only_when_the_format_says_them():
+    """glTF and E57 fix metres; PLY, OBJ, XYZ and LAS do not, and a reconstruction's scale may be arbitrary."""
+    assert guess_units("gltf") == guess_units("e57") == "m"
+    assert {guess_units(f) for f in ("ply", "obj", "xyz", "las")} == {"unknown"}
+
+
+def _section_models():
+    """(table name, model) of every section the schema has, nested ones too."""
+    found = []
+
+    def walk(prefix: str, model: BaseModel):
+        for key, info in type(model).model_fields.items():
+            value = getattr(model, key, None)
+            if isinstance(value, BaseModel):
+                found.append((f"{prefix}{key}", value))
+                walk(f"{prefix}{key}.", value)
+
+    walk("", Project.model_construct())
+    return found
+
+
+def test_starter_has_every_section_and_option(tmp_path, small_column_ply):
+    target = tmp_path / "publisher.toml"
+    assert cli("init", small_column_ply, "-o", target).code == 0
+    text = target.read_text()
+    for header in SECTIONS:
+        assert f"\n{header}\n" in text, header
+    for table, model in _section_models():
+        body = text.split(f"\n[{table}]\n", 1)[1]
+        for key, info in type(model).model_fields.items():
+            if isinstance(getattr(model, key), BaseModel):
+                continue
+            if (table, key) == ("lods", "levels"):
+                assert "\n[[lods.levels]]\nratio = 0.75\n" in body
+            else:
+                assert f"\n{key} = " in f"\n{body}" or f"\n# {key} = " in f"\n{body}", (table, key)
+            assert info.description.splitlines()[0].strip() in text, (table, key)
+    # the commented example, uncommented, is a valid project with two segments split half-way up
+    example = "\n".join(line[1:] for line in text.split("#[[segments]]", 1)[1].splitlines()
+                        if line.startswith("#"))
+    data = tomllib.loads(text + "\n[[segments]]\n" + example)
+    project = project_from_dict(data, source=target)
+    assert [s.id for s in project.segments] == ["lower", "upper"]
+    assert project.segments[0].rule.max == project.segments[1].rule.min
+
+
+@pytest.mark.parametrize("name, stem", [
+    ("statue_scan.copc.laz", "statue_scan"), ("statue_scan.laz", "statue_scan"), ("facade.e57", "facade"),
+    ("bust.PLY", "bust"), ("cloud.xyz.gz", "cloud"), ("scan.tar.gz", "scan"), ("mask.gltf", "mask"),
+    ("v1.2_relief.obj", "v1.2_relief"), ("points.pts.txt", "points"), ("model.glb", "model"),
+])
+def test_scan_name_drops_every_scan_suffix(name, stem):
+    assert scan_name(Path(name)) == stem
+
+
+def test_title_and_identifier_from_a_copc_file(tmp_path, small_column_cloud):
+    import laspy
+
+    scan = tmp_path / "statue_scan.copc.laz"
+    las = laspy.create(point_format=2, file_version="1.2")
+    las.header.scales = [0.0001] * 3
+    points = small_column_cloud.vertices[::10]
+    las.x, las.y, las.z = points[:, 0], points[:, 1], points[:, 2]
+    las.write(scan)
+    target = tmp_path / "publisher.toml"
+    assert cli("init", scan, "-o", target).code == 0
+    project = load_project(target)
+    assert (project.object.title, project.object.identifier, project.units) == ("statue scan", "statue_scan",
+                                                                                "unknown")
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_starter_is_written_with_the_users_umask(tmp_path, small_column_ply, umask, mode):
+    target = tmp_path / "publisher.toml"
+    old = os.umask(umask)
+    try:
+        assert cli("init", small_column_ply, "-o", target).code == 0
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(target.stat().st_mode) == mode
+    assert [p.name for p in tmp_path.iterdir()] == ["publisher.toml"]  # no temporary file left
+
+
+@pytest.mark.slow
+def test_starter_builds_as_written(tmp_path):
+    """init on a small generated cloud, then build the file untouched (one thread from the command line)."""
+    from publisher.ingest import write_ply
+    from publisher.synthetic import fluted_column
+
+    scan = tmp_path / "column_scan.ply"
+    scan.write_bytes(write_ply(fluted_column(6_000)))
+    target = tmp_path / "publisher.toml"
+    assert cli("init", scan, "-o", target).code == 0
+    result = cli("build", target, "-o", tmp_path / "out", "--threads", "1", "--json")
+    assert result.code == 0, result.err
+    assert (tmp_path / "out" / "column_scan.pdf").is_file() and (tmp_path / "out" / "column_scan.html").is_file()
+    assert load_project(target).units == "unknown"
