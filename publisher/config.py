@@ -200,9 +200,9 @@ class LodLevel(_Section):
     """ASCII name used in file names; default from the target: "d75" for ratio 0.75, "df20000" for
     20000 faces ("r..." for remesh)."""
     ratio: float | None = Field(None, gt=0, lt=1)
-    """Target share of the full mesh's faces (0.25 = 25 %); give this or ``faces``."""
+    """Target share of the full mesh's faces (0.25 = 25 %); default none: give this or ``faces``."""
     faces: int | None = Field(None, ge=4)
-    """Target face count; give this or ``ratio``."""
+    """Target face count; default none: give this or ``ratio``."""
     method: Literal["quadric", "remesh"] = "quadric"
     """"quadric" (default): quadric edge collapse, keeps the scan's vertices; "remesh": resamples the
     surface into even triangles, then re-transfers colour (slower, loses sharp detail)."""
@@ -434,6 +434,7 @@ class HalfSpaceRule(_Section):
     """Faces on the side of a plane that ``normal`` points to; crossing faces are cut on the plane."""
 
     kind: Literal["halfspace"]
+    """Selects this rule: "halfspace"."""
     point: Vector
     """A point of the plane (scan coordinates)."""
     normal: Vector
@@ -444,6 +445,7 @@ class BandRule(_Section):
     """Faces between two heights along an axis; crossing faces are cut on both planes."""
 
     kind: Literal["band"]
+    """Selects this rule: "band"."""
     axis: Literal["x", "y", "z"] = "z"
     """The axis the heights are measured along; default "z" (usually the up axis)."""
     min: float = float("-inf")
@@ -463,6 +465,7 @@ class PlaneRule(_Section):
     ``max_angle`` of the plane's (a wall, a floor)."""
 
     kind: Literal["plane"]
+    """Selects this rule: "plane"."""
     point: Vector
     """A point of the plane."""
     normal: Vector
@@ -478,6 +481,7 @@ class BoxRule(_Section):
     """Faces whose centre lies inside an axis-aligned box."""
 
     kind: Literal["box"]
+    """Selects this rule: "box"."""
     min: Vector
     """The box's minimum corner."""
     max: Vector
@@ -488,6 +492,7 @@ class CylinderRule(_Section):
     """Faces whose centre lies inside a cylinder (optionally capped along its axis)."""
 
     kind: Literal["cylinder"]
+    """Selects this rule: "cylinder"."""
     point: Vector
     """A point on the axis."""
     axis: Vector
@@ -504,6 +509,7 @@ class SphereRule(_Section):
     """Faces whose centre lies inside a sphere."""
 
     kind: Literal["sphere"]
+    """Selects this rule: "sphere"."""
     centre: Vector
     """The sphere's centre."""
     radius: float = Field(gt=0)
