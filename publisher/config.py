@@ -21,8 +21,16 @@ from datetime import date
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import (BaseModel, ByteSize, ConfigDict, Field, ValidationError, ValidatorFunctionWrapHandler,
-                      field_validator, model_validator)
+from pydantic import (
+    BaseModel,
+    ByteSize,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidatorFunctionWrapHandler,
+    field_validator,
+    model_validator,
+)
 
 from .errors import ConfigError, PublisherWarning
 from .licences import normalise_licence, requires_attribution
@@ -187,7 +195,7 @@ class ReconstructionSettings(_Section):
     work (more threads than free cores is slower than one)."""
 
     @model_validator(mode="after")
-    def _depths(self) -> "ReconstructionSettings":
+    def _depths(self) -> ReconstructionSettings:
         if self.full_depth > self.depth:
             raise ValueError("full_depth: must not exceed depth")
         return self
@@ -208,7 +216,7 @@ class LodLevel(_Section):
     surface into even triangles, then re-transfers colour (slower, loses sharp detail)."""
 
     @model_validator(mode="after")
-    def _one_target(self) -> "LodLevel":
+    def _one_target(self) -> LodLevel:
         if (self.ratio is None) == (self.faces is None):
             raise ValueError("give exactly one of ratio or faces")
         return self
@@ -454,7 +462,7 @@ class BandRule(_Section):
     """Upper height (scan units); default none (no upper bound)."""
 
     @model_validator(mode="after")
-    def _ordered(self) -> "BandRule":
+    def _ordered(self) -> BandRule:
         if not self.min < self.max:
             raise ValueError("min must be below max")
         return self
@@ -581,7 +589,7 @@ class SegmentSpec(_Section):
         return value
 
     @model_validator(mode="after")
-    def _one_source(self) -> "SegmentSpec":
+    def _one_source(self) -> SegmentSpec:
         given = [name for name, v in (("input", self.input), ("rule", self.rule), ("labels", self.labels)) if v]
         if len(given) > 1:
             raise ValueError(f"give at most one of input, rule and labels (got {' and '.join(given)})")
@@ -718,7 +726,7 @@ class Project(_Section):
         return [(self.base_dir / item.path) for item in self.inputs]
 
     def with_overrides(self, *, threads: int | None = None, pdf_engine: str | None = None,
-                       budget: str | int | None = None, bag: bool = False) -> "Project":
+                       budget: str | int | None = None, bag: bool = False) -> Project:
         """This project with the command line's overrides (None or False: the file's own setting):
         ``reconstruct.threads``, ``pdf.engine``, ``budget.email`` and ``outputs.bag``. Every check of
         the file runs again; a bad value is a :class:`ConfigError` naming its flag."""
@@ -739,7 +747,7 @@ class Project(_Section):
             raise ConfigError(f"{where}: {text}", where=" ".join(flag for flag, *_ in given)) from None
 
     @model_validator(mode="after")
-    def _inputs(self) -> "Project":
+    def _inputs(self) -> Project:
         per_segment = bool(self.segments) and self.segments[0].input is not None
         if per_segment and self.inputs:
             raise ValueError("inputs: give either [[inputs]] or one input per segment, not both")
@@ -750,7 +758,7 @@ class Project(_Section):
         return self
 
     @model_validator(mode="after")
-    def _level_names(self) -> "Project":
+    def _level_names(self) -> Project:
         names = self.lods.names
         if self.html.lods != "auto":
             missing = [name for name in self.html.lods if name not in names]
@@ -794,8 +802,7 @@ def _dotted(loc: tuple) -> str:
 
 def _message(error: dict) -> str:
     text = error["msg"]
-    if text.startswith("Value error, "):
-        text = text[len("Value error, ") :]
+    text = text.removeprefix("Value error, ")
     if error["type"] == "extra_forbidden":
         text = "unknown option"
     elif error["type"] == "missing":

@@ -19,9 +19,22 @@ from pathlib import Path
 
 from pydantic import BaseModel
 
-from .config import (DEFAULT_RATIOS, AcquisitionMetadata, BudgetSettings, HtmlSettings, LodLevel, LodSettings,
-                     ObjectMetadata, OutputSettings, PdfSettings, ReconstructionSettings, Rule, SegmentationSettings,
-                     SegmentSpec, TextureSettings)
+from .config import (
+    DEFAULT_RATIOS,
+    AcquisitionMetadata,
+    BudgetSettings,
+    HtmlSettings,
+    LodLevel,
+    LodSettings,
+    ObjectMetadata,
+    OutputSettings,
+    PdfSettings,
+    ReconstructionSettings,
+    Rule,
+    SegmentationSettings,
+    SegmentSpec,
+    TextureSettings,
+)
 from .ingest import READERS
 from .inspect import ScanFacts
 

@@ -7,7 +7,6 @@ import stat
 import tomllib
 from pathlib import Path
 
-import numpy as np
 import pytest
 from pydantic import BaseModel
 

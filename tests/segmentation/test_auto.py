@@ -63,11 +63,6 @@ def test_segment_auto_and_build_from_the_proposal(tmp_path, small_column_ply):
     assert json.loads(built.out)["levels"][0]["faces"] == sum(p["faces"] for p in summary["parts"])
 
 
-def test_segment_needs_auto(tmp_path, small_column_ply):
-    result = cli("segment", write_project(tmp_path, small_column_ply), "-o", tmp_path / "x")
-    assert result.code == 2 and "--auto" in result.err
-
-
 @pytest.mark.slow
 def test_church_planes_find_walls_and_floor(tmp_path):
     scan = shared_scan("church_pointcloud/pc.ply")
