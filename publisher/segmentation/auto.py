@@ -3,7 +3,7 @@ growing on face normals, connected components.
 
 Each method returns a :class:`Proposal`: one label per face (0..k-1, the largest part first) and a
 short description of every part (its share of the area and, for planes, the plane). Nothing here is
-final: ``publisher segment --auto`` writes the proposal as a labelled PLY and a segment table in TOML.
+final: ``publisher segment`` writes the proposal as a labelled PLY and a segment table in TOML.
 """
 
 from __future__ import annotations
