@@ -379,7 +379,8 @@ class PdfSettings(_Section):
     texture: bool = True
     """Embed the level's texture when it has one; default on. Off (or no texture) uses vertex colours."""
     texture_size: int = Field(2048, ge=64, le=8192)
-    """Largest texture edge embedded in the U3D, in pixels (downscaled to fit; a power of two); default 2048."""
+    """Largest texture edge embedded in the U3D, in pixels (downscaled to fit; a power of two); default
+    2048."""
     texture_quality: int = Field(85, ge=10, le=100)
     """JPEG quality of the embedded texture; default 85. Higher is sharper and larger."""
     poster_size: tuple[int, int] = (1600, 1200)
@@ -575,7 +576,8 @@ class SegmentSpec(_Section):
     """A geometric rule choosing the faces (a table with ``kind`` = "halfspace", "band", "plane", "box",
     "cylinder" or "sphere"); default none."""
     labels: tuple[int, ...] = ()
-    """Values of the label attribute (``segmentation.attribute``) that belong to this segment; default none."""
+    """Values of the label attribute (``segmentation.attribute``) that belong to this segment; default
+    none."""
 
     @field_validator("colour")
     @classmethod
@@ -675,7 +677,8 @@ class BudgetSettings(_Section):
     @field_validator("email", mode="wrap")
     @classmethod
     def _size(cls, value, handler: ValidatorFunctionWrapHandler):
-        if isinstance(value, bool) or isinstance(value, float):
+        # ByteSize would take True as 1 byte and truncate 9.5; a ValueError, as pydantic reports those
+        if isinstance(value, (bool, float)):
             raise ValueError(f"not a size: {value!r} ({_SIZE_HINT})")
         try:
             size = handler(value)
@@ -731,8 +734,10 @@ class Project(_Section):
         ``reconstruct.threads``, ``pdf.engine``, ``budget.email`` and ``outputs.bag``. Every check of
         the file runs again; a bad value is a :class:`ConfigError` naming its flag."""
         sections = {name: getattr(self, name) for name in type(self).model_fields}
-        changes = (("--threads", "reconstruct", "threads", threads), ("--pdf-engine", "pdf", "engine", pdf_engine),
-                   ("--budget", "budget", "email", budget), ("--bag", "outputs", "bag", bag or None))
+        changes = (("--threads", "reconstruct", "threads", threads),
+                   ("--pdf-engine", "pdf", "engine", pdf_engine),
+                   ("--budget", "budget", "email", budget),
+                   ("--bag", "outputs", "bag", bag or None))
         given = [(flag, name, key, value) for flag, name, key, value in changes if value is not None]
         for flag, name, key, value in given:
             section = sections[name]
@@ -763,7 +768,8 @@ class Project(_Section):
         if self.html.lods != "auto":
             missing = [name for name in self.html.lods if name not in names]
             if missing:
-                raise ValueError(f"html.lods: no level named {', '.join(missing)} (levels: {', '.join(names)})")
+                raise ValueError(f"html.lods: no level named {', '.join(missing)} "
+                                 f"(levels: {', '.join(names)})")
         if self.pdf.lod != "auto" and self.pdf.lod not in names:
             raise ValueError(f"pdf.lod: no level named {self.pdf.lod} (levels: {', '.join(names)})")
         return self
@@ -814,7 +820,7 @@ def _located(error: dict) -> tuple[str, str]:
     """(dotted field, message) of one pydantic error; a check across several options names its field
     as a "field: " prefix of its message."""
     where, text = _dotted(error["loc"]), _message(error)
-    match = re.match(r"^([a-z_][a-z0-9_.]*): (.*)$", text, re.S)
+    match = re.match(r"^([a-z_][a-z0-9_.]*): (.*)$", text, re.DOTALL)
     if match and error["type"] == "value_error":
         field, text = match.groups()
         where = f"{where}.{field}" if error["loc"] else field

@@ -10,7 +10,8 @@ from __future__ import annotations
 from enum import IntEnum
 from pathlib import Path
 
-__all__ = ["ExitStatus", "PublisherError", "InputError", "ConfigError", "StageError", "OutputError", "PublisherWarning"]
+__all__ = ["ExitStatus", "PublisherError", "InputError", "ConfigError", "StageError", "OutputError",
+           "PublisherWarning"]
 
 
 class ExitStatus(IntEnum):

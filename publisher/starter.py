@@ -99,7 +99,8 @@ def _option(key: str, info, value) -> str:
     return _comment(info.description) + f"{key} = {_toml(value)}\n"
 
 
-def _section(name: str, model: BaseModel, overrides: dict | None = None, skip=(), doc: str | None = None) -> str:
+def _section(name: str, model: BaseModel, overrides: dict | None = None, skip=(),
+             doc: str | None = None) -> str:
     """``[name]`` with the model's docstring as a comment, then every option but the nested sections
     and ``skip``."""
     overrides = overrides or {}
@@ -147,8 +148,8 @@ def _syntax(annotation) -> str:
 
 def _rules_help() -> str:
     """Every rule kind of the schema: its options' syntax and its docstring, as comment lines."""
-    out = ["# Rules: rule = { kind = ..., <options> } (lengths in scan units, in the file's coordinates; options\n"
-           "# with a default may be left out):\n"]
+    out = [("# Rules: rule = { kind = ..., <options> } (lengths in scan units, in the file's coordinates; "
+            "options\n# with a default may be left out):\n")]
     for model in typing.get_args(typing.get_args(Rule)[0]):
         fields = model.model_fields
         options = ", ".join(f"{key} = {_syntax(info.annotation)}" for key, info in fields.items())
@@ -163,10 +164,10 @@ def _segments_example(facts: ScanFacts, up_axis: str) -> str:
     axis = up_axis.lstrip("-")
     index = "xyz".index(axis)
     middle = (facts.bounds_min[index] + facts.bounds_max[index]) / 2
-    out = ["\n# The object's named parts (none: the whole model is one segment). Each segment takes the faces\n"
-           "# of a rule, of values of the input's label attribute (labels = [...]) or of an input file of\n"
-           "# its own; one segment with none of these takes the faces no other takes. Earlier segments win.\n"
-           "# Options of a segment:\n"]
+    out = [("\n# The object's named parts (none: the whole model is one segment). Each segment takes\n"
+            "# the faces of a rule, of values of the input's label attribute (labels = [...]) or of an\n"
+            "# input file of its own; one segment with none of these takes the faces no other takes.\n"
+            "# Earlier segments win. Options of a segment:\n")]
     for key, info in SegmentSpec.model_fields.items():
         out.append(_wrapped(f"{key}: {info.description}", "  "))
     out.append(_rules_help())
@@ -204,9 +205,11 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     levels = "".join(
         f"[[lods.levels]]\nratio = {r}\n# about {int(r * expected_faces):,} faces\n\n" for r in DEFAULT_RATIOS)
     units = guess_units(facts.format)
-    why_units = (f"{facts.format} coordinates are in {units} by the format's standard" if units != "unknown" else
-                 f"{facts.format} files do not say, and a scan's scale may be arbitrary; lengths are then given in "
-                 "\"units\": set m, cm or mm if you know")
+    if units != "unknown":
+        why_units = f"{facts.format} coordinates are in {units} by the format's standard"
+    else:
+        why_units = (f"{facts.format} files do not say, and a scan's scale may be arbitrary; lengths are "
+                     "then given in \"units\": set m, cm or mm if you know")
     name = scan_name(scan_path)
     obj = ObjectMetadata(title=_title(name), identifier=_identifier(name),
                          licence="https://rightsstatements.org/vocab/InC/1.0/")
@@ -219,8 +222,8 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
         + f"units = {_toml(units)}\n"
         "# The axis that points up in the scan: x, y, z, -x, -y, -z (glTF and most OBJ files: y).\n"
         f"up_axis = {_toml(guess_up_axis(facts.format))}\n"
-        + _section("object", obj, doc=f"{ObjectMetadata.__doc__}\nThe licence is the most restrictive statement, "
-                   "In Copyright, until you state the real one.")
+        + _section("object", obj, doc=f"{ObjectMetadata.__doc__}\nThe licence is the most restrictive "
+                   "statement, In Copyright, until you state the real one.")
         + _section("object.acquisition", AcquisitionMetadata())
         + "\n# The scan files, relative to this file.\n"
         f"[[inputs]]\npath = {_toml(rel.as_posix())}\n"
@@ -230,9 +233,10 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     if not cloud:
         body = "\n# The input is a mesh: reconstruction is skipped unless points_from_mesh = true." + body
     body += _section("lods", LodSettings(), skip=("levels",))
-    body += "\n" + _comment(LodSettings.model_fields["levels"].description) + "# Options of a level:\n" \
-        + "".join(_wrapped(f"{key}: {info.description}", "  ") for key, info in LodLevel.model_fields.items()) \
-        + levels
+    level_options = "".join(_wrapped(f"{key}: {info.description}", "  ")
+                            for key, info in LodLevel.model_fields.items())
+    body += ("\n" + _comment(LodSettings.model_fields["levels"].description) + "# Options of a level:\n"
+             + level_options + levels)
     body += _section("texture", TextureSettings()).lstrip("\n")
     body += _section("html", HtmlSettings())
     body += _section("pdf", PdfSettings())

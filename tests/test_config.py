@@ -12,7 +12,8 @@ from publisher.config import BudgetSettings, Project, project_from_dict
 from publisher.errors import ConfigError, PublisherWarning
 from publisher.licences import RIGHTS_STATEMENTS, normalise_licence, requires_attribution
 
-MINIMAL = {"object": {"title": "x", "identifier": "x", "licence": "CC0-1.0"}, "inputs": [{"path": "scan.ply"}]}
+MINIMAL = {"object": {"title": "x", "identifier": "x", "licence": "CC0-1.0"},
+           "inputs": [{"path": "scan.ply"}]}
 
 
 def _project(tmp_path, **sections) -> Project:
@@ -50,7 +51,8 @@ def test_every_option_says_what_its_default_and_no_measurements(model, name, inf
     is_section = isinstance(info.default, BaseModel) or "Settings" in str(info.annotation) \
         or "Metadata" in str(info.annotation)
     has_default = not info.is_required()
-    if has_default and not is_section and (model, name) not in (("Project", "up_axis"), ("Project", "base_dir")):
+    exempt = (("Project", "up_axis"), ("Project", "base_dir"))  # up_axis: the orientation work rewrites it
+    if has_default and not is_section and (model, name) not in exempt:
         assert "default" in text.lower(), f"{model}.{name}: the docstring does not give the default"
 
 
@@ -111,7 +113,8 @@ def test_with_overrides_runs_the_checks_across_sections(tmp_path):
     ("cc-by-4.0", "CC-BY-4.0"), ("CC0-1.0", "CC0-1.0"), ("MIT OR Apache-2.0", "MIT OR Apache-2.0"),
     ("GPL-2.0+", "GPL-2.0-or-later"), ("Apache-2.0 WITH LLVM-exception", "Apache-2.0 WITH LLVM-exception"),
     ("LicenseRef-museum-terms", "LicenseRef-museum-terms"), ("NOASSERTION", "NOASSERTION"),
-    ("https://creativecommons.org/publicdomain/mark/1.0/", "https://creativecommons.org/publicdomain/mark/1.0/"),
+    *[(uri, uri) for uri in ("https://creativecommons.org/publicdomain/mark/1.0/",
+                             "http://creativecommons.org/publicdomain/mark/1.0/")],
     ("http://rightsstatements.org/vocab/NoC-US/1.0/", "http://rightsstatements.org/vocab/NoC-US/1.0/"),
 ])
 def test_licences_accepted_in_their_canonical_spelling(given, canonical):
@@ -143,4 +146,5 @@ def test_attribution_warning_is_one_line_naming_file_and_field(tmp_path):
         project_from_dict(data, source=tmp_path / "publisher.toml")
     messages = [str(w.message) for w in caught if issubclass(w.category, PublisherWarning)]
     assert len(messages) == 1 and "\n" not in messages[0]
-    assert messages[0].startswith(f"{tmp_path / 'publisher.toml'}: object.attribution: CC-BY-4.0 requires attribution")
+    assert messages[0].startswith(f"{tmp_path / 'publisher.toml'}: object.attribution: "
+                                  "CC-BY-4.0 requires attribution")

@@ -52,7 +52,8 @@ def test_suggestions():
 
 
 def test_units_only_when_the_format_says_them():
-    """glTF and E57 fix metres; PLY, OBJ, XYZ and LAS do not, and a reconstruction's scale may be arbitrary."""
+    """glTF and E57 fix metres; PLY, OBJ, XYZ and LAS do not, and a reconstruction's scale may be
+    arbitrary."""
     assert guess_units("gltf") == guess_units("e57") == "m"
     assert {guess_units(f) for f in ("ply", "obj", "xyz", "las")} == {"unknown"}
 
@@ -62,7 +63,7 @@ def _section_models():
     found = []
 
     def walk(prefix: str, model: BaseModel):
-        for key, info in type(model).model_fields.items():
+        for key in type(model).model_fields:
             value = getattr(model, key, None)
             if isinstance(value, BaseModel):
                 found.append((f"{prefix}{key}", value))
@@ -146,5 +147,6 @@ def test_starter_builds_as_written(tmp_path):
     assert cli("init", scan, "-o", target).code == 0
     result = cli("build", target, "-o", tmp_path / "out", "--threads", "1", "--json")
     assert result.code == 0, result.err
-    assert (tmp_path / "out" / "column_scan.pdf").is_file() and (tmp_path / "out" / "column_scan.html").is_file()
+    assert (tmp_path / "out" / "column_scan.pdf").is_file()
+    assert (tmp_path / "out" / "column_scan.html").is_file()
     assert load_project(target).units == "unknown"

@@ -19,6 +19,8 @@ attribution = "{attribution}"
 path = "no-such-scan.ply"
 """
 
+INC = "https://rightsstatements.org/vocab/InC/1.0/"
+
 RULE_AND_LABELS = """
 [[segments]]
 id = "a"
@@ -50,7 +52,8 @@ def _one_error_line(result, *needles) -> str:
     (RULE_AND_LABELS, "publisher.toml: segments:", "mixes rules (a) and label tables (b)"),
     ('[html]\nlods = ["d25", "d3"]\n', "publisher.toml: html.lods:", "no level named d3 (levels: full, d75"),
     ('[pdf]\nlod = "d40"\n', "publisher.toml: pdf.lod:", "no level named d40"),
-    ('[html]\nenabled = false\n[budget]\nemail = "10MB"\n', "publisher.toml: budget.email:", "html.enabled is false"),
+    ('[html]\nenabled = false\n[budget]\nemail = "10MB"\n', "publisher.toml: budget.email:",
+     "html.enabled is false"),
     ('[budget]\nemail = "10 XB"\n', "publisher.toml: budget.email:", "not a size"),
 ])
 def test_checks_across_sections_fail_before_any_stage(tmp_path, extra, field, words):
@@ -71,8 +74,8 @@ def test_level_names_that_exist_pass(tmp_path):
     ("CC-BY-4", "did you mean CC-BY-4.0"),
     ("CCO-1.0", "did you mean CC0-1.0"),
     ("MIT OR Apache2", "'Apache2' is not on the SPDX licence list (did you mean Apache-2.0"),
-    ("https://rightsstatements.org/vocab/InC/1.0", "did you mean https://rightsstatements.org/vocab/InC/1.0/"),
-    ("https://rightsstatements.org/vocab/Inc/1.0/", "did you mean https://rightsstatements.org/vocab/InC/1.0/"),
+    ("https://rightsstatements.org/vocab/InC/1.0", f"did you mean {INC}"),
+    ("https://rightsstatements.org/vocab/Inc/1.0/", f"did you mean {INC}"),
     ("https://creativecommons.org/licenses/by/4.0/", "did you mean CC-BY-4.0"),
     ("https://example.org/my-licence", "rightsstatements.org statement"),
 ])
@@ -95,7 +98,8 @@ def test_by_licence_without_attribution_warns_once(tmp_path):
     ("https://rightsstatements.org/vocab/InC/1.0/", ""),
 ])
 def test_no_attribution_warning_when_none_is_due(tmp_path, licence, attribution):
-    result = cli("build", _project(tmp_path, licence=licence, attribution=attribution), "-o", tmp_path / "out")
+    project = _project(tmp_path, licence=licence, attribution=attribution)
+    result = cli("build", project, "-o", tmp_path / "out")
     assert "publisher: warning" not in result.err, result.err
 
 
