@@ -30,10 +30,9 @@ def run_demo(out: Path, display: Display, threads: int | None = None, small: boo
     """Build the sample column into ``out``; ``small`` trades detail for a run of a few seconds."""
     with tempfile.TemporaryDirectory(prefix="publisher-demo-") as tmp:
         project_path = prepare_sample(Path(tmp), 60_000 if small else 240_000)
-        project = load_project(project_path)
-        recon: dict = {"threads": threads} if threads else {}
+        project = load_project(project_path).with_overrides(threads=threads)
         if small:
-            recon["depth"] = 9
-            project = project.model_copy(update={"texture": project.texture.model_copy(update={"size": 1024})})
-        project = project.model_copy(update={"reconstruct": project.reconstruct.model_copy(update=recon)})
+            project = project.model_copy(update={
+                "texture": project.texture.model_copy(update={"size": 1024}),
+                "reconstruct": project.reconstruct.model_copy(update={"depth": 9})})
         return build(project, out, display, project_path="samples/column/publisher.toml")
