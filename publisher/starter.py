@@ -62,9 +62,10 @@ def guess_units(format: str) -> str:
     return UNITS_BY_FORMAT.get(format, "unknown")
 
 
-def guess_up_axis(scan_path: Path) -> str:
-    """The starter's ``up_axis`` line and its comment: the axis estimated from the scan's geometry and
-    its file's hints, how sure the estimate is and why (unsure: the format's convention, and a warning)."""
+def guess_up_axis(scan_path: Path) -> tuple[str, str]:
+    """The starter's up axis and its ``up_axis`` line with a comment: the axis estimated from the scan's
+    geometry and its file's hints, how sure the estimate is and why (unsure: the format's convention,
+    and a warning)."""
     from .ingest import read_scan
     from .orientation import estimate_up_axis, read_header_hints
 
@@ -75,13 +76,15 @@ def guess_up_axis(scan_path: Path) -> str:
     if estimate.fallback:
         warnings.warn(f"{scan_path}: {estimate.summary()}; check up_axis in the project file",
                       PublisherWarning, stacklevel=2)
-        said = (f"# Unsure (confidence {estimate.confidence:.2f}; the geometry suggests {estimate.estimated}: {why}),\n"
-                f"# so this is the {'glTF' if scan.format == 'gltf' else scan.format.upper()} convention. Check it in the "
-                "page's \"Which way is up\" panel.\n")
+        convention = "glTF" if scan.format == "gltf" else scan.format.upper()
+        said = (f"# Unsure (confidence {estimate.confidence:.2f}; the geometry suggests {estimate.estimated}: "
+                f"{why}),\n# so this is the {convention} convention. Check it in the page's \"Which way is "
+                "up\" panel.\n")
     else:
         said = f"# Estimated from the scan: {estimate.axis}, confidence {estimate.confidence:.2f} ({why}).\n"
-    return ("# The axis that points up in the scan: x, y, z, -x, -y, -z, or \"auto\" (estimated at each build).\n"
-            + said + f"up_axis = {_toml(estimate.axis)}\n")
+    line = ("# The axis that points up in the scan: x, y, z, -x, -y, -z, or \"auto\" (estimated at each "
+            "build).\n" + said + f"up_axis = {_toml(estimate.axis)}\n")
+    return estimate.axis, line
 
 
 def _toml(value) -> str:
@@ -229,6 +232,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     else:
         why_units = (f"{facts.format} files do not say, and a scan's scale may be arbitrary; lengths are "
                      "then given in \"units\": set m, cm or mm if you know")
+    up_axis, up_line = guess_up_axis(Path(scan_path))
     name = scan_name(scan_path)
     obj = ObjectMetadata(title=_title(name), identifier=_identifier(name),
                          licence="https://rightsstatements.org/vocab/InC/1.0/")
@@ -239,7 +243,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
         + "\n# Units of the scan's coordinates: m, cm, mm, in, ft or unknown.\n"
         + _wrapped(f"({why_units}.)")
         + f"units = {_toml(units)}\n"
-        + guess_up_axis(Path(scan_path))
+        + up_line
         + _section("object", obj, doc=f"{ObjectMetadata.__doc__}\nThe licence is the most restrictive "
                    "statement, In Copyright, until you state the real one.")
         + _section("object.acquisition", AcquisitionMetadata())
@@ -262,5 +266,5 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     body += _section("budget", BudgetSettings())
     body += _section("segmentation", SegmentationSettings())
     body += _section("segmentation.auto", SegmentationSettings().auto)
-    body += _segments_example(facts, guess_up_axis(facts.format))
+    body += _segments_example(facts, up_axis)
     return head + body
