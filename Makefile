@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test setup system-deps benchmarks clean
+.PHONY: demo test check lint setup system-deps benchmarks clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -32,9 +32,17 @@ demo: setup
 system-deps:
 	./.ci/system-deps
 
-## The tests: set up everything they need, then run them.
-test: system-deps setup
+## The tests: set up everything they need, then the linter and every test (the README's and CI's command).
+test: system-deps setup lint
 	$(BIN)/python -m pytest -q
+
+## For developers, between commits: the linter and the tests not marked slow (no whole build, no
+## subprocess), in a few minutes.
+check: setup lint
+	$(BIN)/python -m pytest -q -m "not slow"
+
+lint: setup
+	$(BIN)/ruff check .
 
 benchmarks: setup
 	$(BIN)/python benchmarks/pipeline.py
