@@ -1,23 +1,46 @@
-"""``--bag``: the deliverable as a BagIt bag (RFC 8493), made by the ``bagit`` library.
+"""``--bag``: the deliverable as a BagIt bag (RFC 8493), made in memory.
 
-The files are laid out in a scratch folder (never the output folder), bagged there with sha256
-manifests, and read back as ``{relative path: bytes}`` for :func:`publisher.output.write_outputs`,
-which stays the only writer of the output folder. ``bag-info.txt`` carries the object's identifier,
-title, institution, licence and rights statement; ``Bagging-Date`` comes from ``SOURCE_DATE_EPOCH``
-when set, so bags are reproducible too.
+    built = build(files, project.object, build_time())     # Built: data/<path> and the tag files
+
+Each file becomes ``data/<path>``; the tag files are written as the ``bagit`` library (which
+``publisher verify`` uses to validate bags) writes them: ``bagit.txt``, ``bag-info.txt`` (sorted
+``Label: value`` lines, with ``Bag-Software-Agent`` and ``Payload-Oxum``), ``manifest-sha256.txt`` (the
+payload in directory-walk order: a folder's files, sorted, before its sub-folders) and
+``tagmanifest-sha256.txt``. ``bag-info.txt`` carries the object's identifier, title, institution,
+licence and rights statement; ``Bagging-Date`` comes from ``SOURCE_DATE_EPOCH`` when set, so bags are
+reproducible too.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
+import hashlib
 import time
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Mapping
 
+from .builders.built import Built
 from .config import ObjectMetadata
+from .software import versions
 
-__all__ = ["bag_info", "bag_files"]
+__all__ = ["NAME", "MAKES", "BagFacts", "bag_info", "bag_files", "build", "software"]
+
+NAME = "bag"
+MAKES = ("data/<every file>", "bagit.txt", "bag-info.txt", "manifest-sha256.txt", "tagmanifest-sha256.txt")
+BAGIT_TXT = b"BagIt-Version: 0.97\nTag-File-Character-Encoding: UTF-8\n"
+"""What the bagit library writes as bagit.txt (RFC 8493 section 2.1.1)."""
+BAGIT_URL = "https://github.com/LibraryOfCongress/bagit-python"
+
+
+@dataclass(frozen=True)
+class BagFacts:
+    """payload_oxum : "<bytes>.<files>" of the payload (RFC 8493 section 2.2.2)."""
+
+    payload_oxum: str
+
+
+def software() -> dict[str, str]:
+    """The bag's software: the bagit library whose layout it writes (and whose agent it names)."""
+    return versions(("bagit",))
 
 
 def bag_info(obj: ObjectMetadata, built: int) -> dict[str, str]:
@@ -44,26 +67,39 @@ def bag_info(obj: ObjectMetadata, built: int) -> dict[str, str]:
     return {key: " ".join(value.split()) for key, value in info.items()}
 
 
-def _read_tree(root: Path) -> dict[str, bytes]:
-    files = {}
-    for folder, _, names in os.walk(root):
-        for name in names:
-            path = Path(folder) / name
-            files[path.relative_to(root).as_posix()] = path.read_bytes()
-    return files
+def _walk_order(name: str) -> tuple:
+    """Sort key of a payload path in os.walk order with sorted names: a folder's files, then its
+    sub-folders (as the bagit library lists the payload)."""
+    *folders, file = name.split("/")
+    return (*((1, folder) for folder in folders), (0, file))
+
+
+def _manifest_name(name: str) -> str:
+    """A path as a manifest line writes it (RFC 8493 section 2.1.3: CR and LF percent-encoded)."""
+    return name.replace("\r", "%0D").replace("\n", "%0A")
+
+
+def _tag_file(fields: Mapping[str, str]) -> bytes:
+    return "".join(f"{key}: {fields[key]}\n" for key in sorted(fields)).encode("utf-8")
 
 
 def bag_files(files: Mapping[str, bytes], obj: ObjectMetadata, built: int) -> dict[str, bytes]:
     """``files`` as a bag: ``data/<path>`` for each, plus bagit.txt, bag-info.txt, manifest-sha256.txt
     and tagmanifest-sha256.txt."""
-    import bagit
+    names = sorted(files, key=_walk_order)
+    manifest = "".join(f"{hashlib.sha256(files[n]).hexdigest()}  {_manifest_name('data/' + n)}\n" for n in names)
+    agent = f"bagit.py v{software().get('bagit', 'unknown')} <{BAGIT_URL}>"
+    info = {**bag_info(obj, built), "Bag-Software-Agent": agent,
+            "Payload-Oxum": f"{sum(len(data) for data in files.values())}.{len(files)}"}
+    # tagmanifest order is free (RFC 8493 section 2.2.1); bagit takes os.listdir's, which on the file
+    # system the reference bags were made on is this one: fixed here, so every machine writes the same
+    tags = {"manifest-sha256.txt": manifest.encode("utf-8"), "bag-info.txt": _tag_file(info), "bagit.txt": BAGIT_TXT}
+    tagmanifest = "".join(f"{hashlib.sha256(data).hexdigest()} {name}\n" for name, data in tags.items())
+    return {**{f"data/{n}": files[n] for n in names}, **tags, "tagmanifest-sha256.txt": tagmanifest.encode("utf-8")}
 
-    with tempfile.TemporaryDirectory(prefix="hp-bag-") as scratch:
-        root = Path(scratch) / "bag"
-        for name in sorted(files):
-            target = root / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(files[name])
-        root.mkdir(exist_ok=True)
-        bagit.make_bag(str(root), bag_info(obj, built), processes=1, checksums=["sha256"])
-        return _read_tree(root)
+
+def build(files: Mapping[str, bytes], obj: ObjectMetadata, built: int) -> Built[BagFacts]:
+    """The bag builder: every file of the deliverable under data/, and the tag files."""
+    bagged = bag_files(files, obj, built)
+    oxum = f"{sum(len(data) for data in files.values())}.{len(files)}"
+    return Built(NAME, bagged, BagFacts(oxum), software())

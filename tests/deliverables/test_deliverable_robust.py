@@ -86,7 +86,7 @@ def test_crash_in_the_bag_step_leaves_the_old_output_untouched(old_output, fast_
     def crash(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr("bagit.make_bag", crash)
+    monkeypatch.setattr("publisher.bag.bag_files", crash)
     result = cli("build", fast_project, "-o", out, "--bag")
     assert result.code != 0 and tree(out) == before
 
