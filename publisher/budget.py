@@ -4,7 +4,8 @@ Candidates are tried largest first: levels by face count (the page also carries 
 ``html.max_levels - 1`` smaller levels for LoD switching), and for each level texture sizes from
 ``html.texture_size`` halving down to 256 px. A level whose zip does not fit even with the smallest
 texture is skipped at once. The first candidate that fits wins; every size measured is the real zip,
-built by the HTML builder. When nothing fits, the smallest candidate is kept and a warning says so.
+built by the HTML builder, and the chosen one is returned built (the pipeline does not build it again).
+When nothing fits, the smallest candidate is kept and a warning says so.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import dataclasses
 import warnings
 from dataclasses import dataclass, field
 
+from .builders.built import Built
 from .errors import PublisherWarning
 from .publication import Publication
 
@@ -39,7 +41,7 @@ class BudgetChoice:
 
 
 def _mb(n: int) -> str:
-    from .sizes import human_size
+    from .builders.reports import human_size
 
     return human_size(n)
 
@@ -59,10 +61,10 @@ def _texture_sizes(lods, largest: int) -> list[int]:
     return sizes
 
 
-def fit_budget(publication: Publication, limit: int) -> tuple[Publication, BudgetChoice]:
+def fit_budget(publication: Publication, limit: int) -> tuple[Publication, BudgetChoice, Built]:
     """The publication with ``html.lods`` and ``html.texture_size`` set so the e-mail zip is at most
-    ``limit`` bytes, and what was chosen and why."""
-    from .builders.html import build_html
+    ``limit`` bytes, what was chosen and why, and the HTML builder's result for it."""
+    from .builders import html as html_builder
     from .builders.html.models import choose_lods
 
     project = publication.project
@@ -74,13 +76,15 @@ def fit_budget(publication: Publication, limit: int) -> tuple[Publication, Budge
         carried_by_level[lod.name] = [x.name for x in choose_lods(publication.lods, auto)]
     tried: list[tuple[str, int, int]] = []
     measured: dict[tuple, tuple[Publication, int]] = {}
+    pages: dict[tuple, Built] = {}  # the HTML builder's result of each candidate, by (levels, texture)
 
     def candidate(levels: list[str], texture: int) -> tuple[Publication, int]:
         key = (tuple(levels), texture)
         if key not in measured:
             html = settings.model_copy(update={"lods": tuple(levels), "texture_size": texture})
             trial = dataclasses.replace(publication, project=project.model_copy(update={"html": html}))
-            measured[key] = trial, len(build_html(trial)[name])
+            pages[key] = html_builder.build(trial)
+            measured[key] = trial, pages[key].facts.zip
             tried.append((levels[0], texture, measured[key][1]))
         return measured[key]
 
@@ -108,7 +112,8 @@ def fit_budget(publication: Publication, limit: int) -> tuple[Publication, Budge
             reason += f" ({options[options.index(texture) - 1]} px would be larger than the budget)"
         if skipped:
             reason += "; " + "; ".join(skipped)
-        return chosen, BudgetChoice(limit, name, levels, texture, chosen_size, True, reason, tried)
+        choice = BudgetChoice(limit, name, levels, texture, chosen_size, True, reason, tried)
+        return chosen, choice, pages[(tuple(levels), texture)]
     # nothing fits: the smallest candidate, with a warning
     top = list(carried_by_level)[-1]
     texture = _texture_sizes([publication.lod(top)], settings.texture_size)[-1]
@@ -116,4 +121,4 @@ def fit_budget(publication: Publication, limit: int) -> tuple[Publication, Budge
     reason = (f"nothing fits {_mb(limit)}: the smallest level {top} alone with {texture} px textures makes "
               f"{name} {_mb(size)}")
     warnings.warn(f"budget: {reason}", PublisherWarning, stacklevel=2)
-    return trial, BudgetChoice(limit, name, [top], texture, size, False, reason, tried)
+    return trial, BudgetChoice(limit, name, [top], texture, size, False, reason, tried), pages[((top,), texture)]

@@ -23,24 +23,22 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import platform
-import re
-import shutil
-import subprocess
 import time
-from functools import lru_cache
 from pathlib import Path
-from typing import Mapping
+from typing import Iterable, Mapping
 
 from . import __version__
 from .config import Project
+from .builders.built import Built
 from .errors import InputError
 
-__all__ = ["MANIFEST", "MANIFEST_VERSION", "source_date_epoch", "build_time", "file_entry", "input_entries",
-           "parameters", "software_versions", "make_manifest", "read_manifest", "sha256_file"]
+__all__ = ["NAME", "MAKES", "MANIFEST", "MANIFEST_VERSION", "source_date_epoch", "build_time", "file_entry",
+           "input_entries", "parameters", "software_of", "make_manifest", "build", "read_manifest", "sha256_file"]
 
 MANIFEST = "manifest.json"
 MANIFEST_VERSION = 1
+NAME = "manifest"
+MAKES = (MANIFEST,)
 
 
 def source_date_epoch() -> int | None:
@@ -107,56 +105,6 @@ def parameters(project: Project) -> dict:
     return data
 
 
-@lru_cache(maxsize=4)
-def _program_version(program: str) -> str | None:
-    if not shutil.which(program):
-        return None
-    try:
-        run = subprocess.run([program, "--version"], capture_output=True, text=True, timeout=30,
-                             stdin=subprocess.DEVNULL)
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    first = run.stdout.strip().splitlines()
-    return first[0].strip() if first else None
-
-
-def _three_revision() -> str | None:
-    from .resources import resource_dir
-
-    path = resource_dir("templates") / "html" / "dist" / "viewer.js"
-    if not path.is_file():
-        return None
-    match = re.search(r'revision:"(\d+)"', path.read_text(encoding="utf-8", errors="replace"))
-    return f"r{match.group(1)}" if match else None
-
-
-def software_versions(project: Project) -> dict[str, str]:
-    """Versions of this package, Python and every library or program that shaped the outputs: the
-    TeX program when the PDF is typeset by TeX, three.js when the HTML is written."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"heritage-publisher": __version__, "python": platform.python_version()}
-    for name in ("numpy", "scipy", "pymeshlab", "trimesh", "xatlas", "pillow", "meshopt", "jinja2",
-                 "reportlab", "pikepdf", "bagit"):
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            pass
-    if project.pdf.enabled:
-        from .builders.pdf import choose_engine
-
-        try:
-            engine, program = choose_engine(project.pdf)
-        except Exception:  # the PDF stage reports it; the manifest only records what ran
-            engine, program = "latex", None
-        out["pdf engine"] = engine if program is None else f"{engine} ({program})"
-        if program:
-            out["tex"] = _program_version(program) or program
-    if project.html.enabled:
-        out["three.js"] = _three_revision() or "unknown"
-    return out
-
-
 def _project_entry(project: Project, project_file: Path | None) -> dict | None:
     """The project file's entry: it lives in ``project.base_dir`` (``load_project`` puts it there;
     ``project_file`` may be a label, as the demo's is)."""
@@ -168,9 +116,19 @@ def _project_entry(project: Project, project_file: Path | None) -> dict | None:
     return file_entry(path, path.name)
 
 
+def software_of(stages: Mapping[str, str], builts: Iterable[Built]) -> dict[str, str]:
+    """The one software list: what the stages ran, then what each builder names (the PDF's engine and
+    TeX program, three.js, ...)."""
+    out = dict(stages)
+    for built in builts:
+        out.update(built.software)
+    return out
+
+
 def make_manifest(project: Project, project_file: Path | None, sources, outputs: Mapping[str, bytes],
-                  choices: dict | None = None) -> bytes:
-    """The manifest of a build of ``project`` from ``sources`` (input paths) writing ``outputs``."""
+                  choices: dict | None = None, software: Mapping[str, str] | None = None) -> bytes:
+    """The manifest of a build of ``project`` from ``sources`` (input paths) writing ``outputs``, made
+    with ``software`` (name -> version, see :func:`software_of`)."""
     epoch = source_date_epoch()
     obj = project.object
     doc = {
@@ -184,11 +142,21 @@ def make_manifest(project: Project, project_file: Path | None, sources, outputs:
         "inputs": input_entries(sources, project),
         "parameters": parameters(project),
         "choices": choices or {},
-        "software": software_versions(project),
+        "software": dict(software or {}),
         "outputs": [{"path": name, "sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
                     for name, data in sorted(outputs.items()) if name != MANIFEST],
     }
     return (json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n").encode("utf-8")
+
+
+def build(project: Project, project_file: Path | None, sources, builts: Iterable[Built],
+          stage_software: Mapping[str, str], choices: dict) -> Built[None]:
+    """The manifest builder: ``manifest.json`` over every file of ``builts``, with their software joined."""
+    builts = list(builts)
+    outputs = {name: data for built in builts for name, data in built.files.items()}
+    software = software_of(stage_software, builts)
+    data = make_manifest(project, project_file, sources, outputs, choices, software)
+    return Built(NAME, {MANIFEST: data}, None)
 
 
 def manifest_path(folder: Path) -> Path:

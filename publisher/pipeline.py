@@ -1,41 +1,57 @@
-"""The build, readable as one function: :func:`build`.
+"""The build, readable as one function: :func:`build`. Stages make frozen values; builders make files.
 
-ingest -> reconstruct (point clouds) -> levels of detail -> texture -> deviation -> files -> budget
--> pdf, html -> sizes table, manifest -> (bag) -> write. Each stage is a function from frozen values to
-new frozen values; only :func:`publisher.output.write_outputs` touches the output folder, once, at the end.
+Stages (each a function from frozen values to new frozen values):
+
+    ingest -> reconstruct (point clouds) -> segment -> lods -> texture -> deviation -> (budget)
+
+Builders (each returns a :class:`~publisher.builders.built.Built`: its files and the facts it decided;
+later builders read earlier builders' facts, never re-derive them):
+
+    ==========  ==============================  =================================================
+    builder     module                          files
+    ==========  ==============================  =================================================
+    levels      publisher.builders.levels       lods/<level>.ply, .glb, .png, full.jpg (none when
+                                                the licence withholds them)
+    html        publisher.builders.html         html/, <id>.html, <id>-email.zip
+    pdf         publisher.builders.pdf          <id>.pdf
+    reports     publisher.builders.reports      report/deviation.*, reconstruction.json, sizes.*
+    manifest    publisher.manifest              manifest.json
+    bag         publisher.bag                   data/..., bagit.txt, bag-info.txt, *manifest-sha256.txt
+    ==========  ==============================  =================================================
+
+Only :func:`publisher.output.write_outputs` touches the output folder, once, at the end.
 """
 
 from __future__ import annotations
 
-import json
 import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable
 
-from . import __version__
-from .bag import bag_files
+from .builders import levels as levels_builder
+from .builders import reports as reports_builder
 from .budget import fit_budget
+from .builders.built import Built
 from .config import Project, TextureSettings
 from .errors import PublisherWarning, StageError
-from .ingest import read_scan, write_ply
+from .ingest import read_scan
 from .ingest.fuse import fuse_scans
-from .lod_glb import encode_lod_glb
-from .manifest import MANIFEST, build_time, make_manifest
-from .model import Lod, Mesh, Scan, Segment
+from .manifest import build_time
+from .model import Lod, Mesh, Scan
 from .output import write_outputs
 from .progress import Display, StageTiming
 from .publication import Publication
+from .report import DeviationRow, deviation_rows
 from .segmentation.assign import segment_model
-from .views import standard_views
-from .report import (DeviationRow, deviation_csv, deviation_json, deviation_markdown, deviation_rows)
-from .sizes import sizes_files
+from .software import stage_software
 from .stages.lods import make_lods
 from .stages.qa import measure_lods
 from .stages.reconstruct import ReconstructionReport, reconstruct
+from .views import standard_views
+from . import bag as bag_builder
+from . import manifest as manifest_builder
 
-__all__ = ["BuildResult", "build", "surface_of", "colour_source", "texture_lods", "texture_files", "lod_files", "encode_png",
-           "delivered_meshes", "meshes_withheld"]
+__all__ = ["BuildResult", "Surface", "build", "prepare_surface", "surface_of", "colour_source", "texture_lods"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +78,18 @@ class BuildResult:
         return asdict(self)
 
 
+@dataclass(frozen=True)
+class Surface:
+    """The project's inputs read and made a surface: ``scan`` as read (fused), ``full`` the
+    full-resolution surface, ``cloud`` the points it was reconstructed from (None for meshes) and
+    ``reconstruction`` what the reconstruction did (None for meshes)."""
+
+    scan: Scan
+    full: Mesh
+    cloud: Mesh | None
+    reconstruction: ReconstructionReport | None
+
+
 def surface_of(scan: Scan, project: Project) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
     """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud.
 
@@ -74,6 +102,18 @@ def surface_of(scan: Scan, project: Project) -> tuple[Mesh, Mesh | None, Reconst
         surface, report = reconstruct(cloud, settings)
         return surface, cloud, report
     return scan.mesh, None, None
+
+
+def prepare_surface(project: Project, project_file: Path | None, display: Display) -> Surface:
+    """The stages ``publisher build`` and ``publisher segment`` share: ingest (each file's faces
+    labelled by its segment when segments have inputs) and reconstruct."""
+    with display.stage("ingest"):
+        per_segment = bool(project.segments) and project.segments[0].input is not None
+        scan = fuse_scans([read_scan(path) for path in project.input_paths()], project_file=project_file,
+                          label_inputs=per_segment)
+    with display.stage("reconstruct"):
+        full, cloud, report = surface_of(scan, project)
+    return Surface(scan, full, cloud, report)
 
 
 def colour_source(scan: Scan, full: Mesh) -> Mesh | None:
@@ -110,187 +150,79 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
     return out
 
 
-def texture_files(lods: list[Lod]) -> dict[str, tuple[str, bytes, str]]:
-    """Level name -> (file name under lods/, bytes, mime) of its texture, for the textured levels.
-
-    A texture read from a file and never changed (the levels of a textured mesh share it) is written
-    once, as its own bytes, named after the first level using it (``full.jpg``): re-encoding a JPEG
-    as PNG made a 2 MB photograph 13 MB, once per level. A baked texture is a PNG per level
-    (encoded in threads: zlib releases the GIL)."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    out: dict[str, tuple[str, bytes, str]] = {}
-    passed: dict[int, tuple[str, bytes, str]] = {}  # id(texture) -> its file
-    baked = []
-    for lod in lods:
-        texture = lod.mesh.texture
-        if texture is None:
-            continue
-        if texture.encoded is not None and texture.mime in ("image/jpeg", "image/png"):
-            if id(texture) not in passed:
-                suffix = ".jpg" if texture.mime == "image/jpeg" else ".png"
-                passed[id(texture)] = (f"{lod.name}{suffix}", texture.encoded, texture.mime)
-            out[lod.name] = passed[id(texture)]
-        else:
-            baked.append(lod)
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        pngs = pool.map(lambda lod: encode_png(lod.mesh.texture.image), baked)
-        for lod, png in zip(baked, pngs):
-            out[lod.name] = (f"{lod.name}.png", png, "image/png")
-    return out
-
-
-def lod_files(lods: list[Lod], scan: Scan, segments: tuple[Segment, ...] = (), glb: bool = False) -> dict[str, bytes]:
-    """``lods/<name>.ply`` for every level (binary PLY; absolute coordinates when georeferenced), the
-    textures they name (see :func:`texture_files`) and, with ``glb``, ``lods/<name>.glb`` (glTF binary,
-    one node per segment, texture embedded) for every level with faces."""
-    textures = texture_files(lods)
-    files: dict[str, bytes] = {}
-    for lod in lods:
-        texture = textures.get(lod.name)
-        if texture:
-            files[f"lods/{texture[0]}"] = texture[1]
-        files[f"lods/{lod.name}.ply"] = write_ply(lod.mesh, origin=scan.origin,
-                                                  texture_file=texture[0] if texture else None)
-        if glb and segments and not lod.mesh.is_point_cloud:
-            files[f"lods/{lod.name}.glb"] = encode_lod_glb(lod, segments, scan.origin,
-                                                           texture[1:] if texture else None)
-    return files
-
-
-_WITHHELD_PREFIXES = ("https://rightsstatements.org/vocab/InC", "http://rightsstatements.org/vocab/InC",
-                      "LicenseRef-", "NOASSERTION")
-
-
-def meshes_withheld(project: Project) -> str | None:
-    """Why the level meshes must not be handed on (outputs.redistribution, or with "auto" the
-    licence: an In Copyright statement, a LicenseRef- or NOASSERTION), or None when they may be."""
-    setting, licence = project.outputs.redistribution, project.object.licence
-    if setting == "forbidden":
-        return "outputs.redistribution is \"forbidden\""
-    if setting == "auto" and licence.startswith(_WITHHELD_PREFIXES):
-        return (f"the licence {licence} does not allow redistribution (set outputs.redistribution = "
-                "\"allowed\" if the rights holder agrees)")
-    return None
-
-
-def delivered_meshes(meshes: dict[str, bytes], project: Project) -> dict[str, bytes]:
-    """The level files the deliverable carries: the formats of ``outputs.lod_meshes`` (a PLY's PNG
-    goes with it), none when :func:`meshes_withheld`."""
-    if meshes_withheld(project):
-        return {}
-    formats = set(project.outputs.lod_meshes)
-    keep = {"ply": (".ply", ".png", ".jpg"), "glb": (".glb",)}
-    suffixes = tuple(s for f in formats for s in keep[f])
-    return {name: data for name, data in meshes.items() if name.endswith(suffixes)}
-
-
-def encode_png(image) -> bytes:
-    """PNG bytes of an (h, w, 3|4) uint8 image (deterministic: no timestamps; zlib level 3 is half
-    the time of level 6 for 15 % more bytes on baked scan textures)."""
-    import io
-
-    from PIL import Image
-
-    buffer = io.BytesIO()
-    Image.fromarray(image).save(buffer, format="PNG", optimize=False, compress_level=3)
-    return buffer.getvalue()
-
-
-def report_files(publication: Publication) -> dict[str, bytes]:
-    """``report/``: the deviation table as JSON, CSV and Markdown; the reconstruction facts."""
-    project, rows = publication.project, list(publication.deviation)
-    diagonal = publication.lods[0].mesh.diagonal()
-    files = {"report/deviation.json": deviation_json(rows, project.units, diagonal),
-             "report/deviation.csv": deviation_csv(rows),
-             "report/deviation.md": deviation_markdown(rows, project.units, project.object.title)}
-    if publication.reconstruction is not None:
-        files["report/reconstruction.json"] = (json.dumps(publication.reconstruction, indent=2) + "\n").encode()
-    return files
-
-
-def deliverable_builders(project: Project) -> list[tuple[str, Callable[[Publication], dict[str, bytes]]]]:
-    """The enabled deliverable builders, in the order they run (each Publication -> files)."""
-    builders: list[tuple[str, Callable[[Publication], dict[str, bytes]]]] = []
-    if project.html.enabled:
-        from .builders.html import build_html
-
-        builders.append(("html", build_html))
-    if project.pdf.enabled:
-        from .builders.pdf import pdf_builder
-
-        builders.append(("pdf", pdf_builder))
-    return builders
-
-
-def software_versions() -> dict[str, str]:
-    """Versions of this package and of the libraries that shape the outputs."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"heritage-publisher": __version__}
-    for name in ("pymeshlab", "numpy", "xatlas"):
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            pass
-    return out
 
 
 def build(project: Project, out: Path, display: Display | None = None, project_path: str = "") -> BuildResult:
-    """Run every stage on ``project`` and write the deliverable folder ``out``."""
+    """Run every stage on ``project``, then every builder, and write the deliverable folder ``out``."""
     display = display or Display()
-    inputs = project.input_paths()
     project_file = Path(project_path) if project_path else None
-    with display.stage("ingest"):
-        per_segment = bool(project.segments) and project.segments[0].input is not None
-        scan = fuse_scans([read_scan(path) for path in inputs], project_file=project_file, label_inputs=per_segment)
-    with display.stage("reconstruct"):
-        full, cloud, recon = surface_of(scan, project)
+
+    # -- stages ------------------------------------------------------------------------------------
+    surface = prepare_surface(project, project_file, display)
+    scan = surface.scan
     with display.stage("segment"):
-        full, segments = segment_model(full, project, scan.origin, cloud, project_file)
+        full, segments = segment_model(surface.full, project, scan.origin, surface.cloud, project_file)
     with display.stage("lods", total=len(project.lods.levels)) as step:
-        lods = make_lods(full, project.lods, progress=step,
-                         exact_borders=project.segmentation.borders == "exact")
+        lods = make_lods(full, project.lods, progress=step, exact_borders=project.segmentation.borders == "exact")
     source = colour_source(scan, full)
     if project.texture.enabled and source is not None:
         with display.stage("texture", total=len(lods)) as step:
             lods = texture_lods(lods, source, project.texture, progress=step)
     with display.stage("deviation", total=len(lods) - 1) as step:
         lods = measure_lods(lods, progress=step)
-    with display.stage("files"):
-        meshes = lod_files(lods, scan, segments, glb="glb" in project.outputs.lod_meshes)
-        ply_sizes = {lod.name: len(meshes[f"lods/{lod.name}.ply"]) for lod in lods}
-        rows = deviation_rows(lods, ply_sizes)
-        publication = Publication(
-            project=project, origin=scan.origin, segments=segments,
-            views=standard_views(full, project.up_axis), lods=tuple(lods), deviation=tuple(rows),
-            reconstruction=None if recon is None else asdict(recon), software=software_versions())
-        files = delivered_meshes(meshes, project)
-        withheld = meshes_withheld(project)
-        if withheld:
-            warnings.warn(f"lods/ is left out of the deliverable: {withheld}", PublisherWarning, stacklevel=2)
-        if project.outputs.report:
-            files.update(report_files(publication))
-    budget = None
+
+    # -- builders ----------------------------------------------------------------------------------
+    built: list[Built] = []
+    with display.stage("levels"):
+        levels = levels_builder.build(lods, scan.origin, segments, project)
+        built.append(levels)
+    if levels.facts.withheld:
+        warnings.warn(f"lods/ is left out of the deliverable: {levels.facts.withheld}", PublisherWarning,
+                      stacklevel=2)
+    publication = Publication(
+        project=project, origin=scan.origin, segments=segments, views=standard_views(full, project.up_axis),
+        lods=tuple(lods), deviation=tuple(deviation_rows(lods, levels.facts.ply_sizes)),
+        reconstruction=surface.reconstruction,
+        software=stage_software(textured=any(lod.mesh.texture is not None for lod in lods)),
+        level_files=levels.facts)
+    budget, html = None, None
     if project.budget.email is not None:
-        with display.stage("budget"):
-            publication, budget = fit_budget(publication, project.budget.email)
-    for name, builder in deliverable_builders(project):
-        with display.stage(name):
-            files.update(builder(publication))
+        with display.stage("budget"):  # measures every candidate page with the html builder
+            publication, budget, html = fit_budget(publication, project.budget.email)
+    if project.html.enabled:
+        from .builders import html as html_builder  # imported when used: jinja2, meshopt
+
+        with display.stage("html"):
+            html = html or html_builder.build(publication)  # the budget's page is not built again
+            built.append(html)
+    pdf = None
+    if project.pdf.enabled:
+        from .builders import pdf as pdf_builder  # imported when used: u3d and numba
+
+        with display.stage("pdf"):
+            pdf = pdf_builder.build(publication)
+            built.append(pdf)
+    if project.outputs.report:
+        with display.stage("reports"):
+            built.append(reports_builder.build(publication, levels.facts, html and html.facts,
+                                               pdf and pdf.facts))
     with display.stage("manifest"):
-        if project.outputs.report:
-            files.update(sizes_files(publication, {**meshes, **files}, ply_sizes))
-        choices = {"budget": None if budget is None else asdict(budget), "lods_withheld": withheld}
-        files[MANIFEST] = make_manifest(publication.project, project_file, scan.sources, files, choices)
+        choices = {"budget": None if budget is None else asdict(budget),
+                   "lods_withheld": None if levels.facts.withheld is None else str(levels.facts.withheld)}
+        packaging = bag_builder.software() if project.outputs.bag else {}
+        built.append(manifest_builder.build(project, project_file, scan.sources, built,
+                                            {**publication.software, **packaging}, choices))
+    files = {name: data for b in built for name, data in b.files.items()}
     if project.outputs.bag:
         with display.stage("bag"):
-            files = bag_files(files, project.object, build_time())
+            files = dict(bag_builder.build(files, project.object, build_time()).files)
     with display.stage("write"):
         written = write_outputs(out, files)
     return BuildResult(
         project=project_path, output=str(out), input_format=scan.format,
         input_points=scan.mesh.n_vertices, input_faces=scan.mesh.n_faces,
-        origin=[float(v) for v in scan.origin], reconstruction=None if recon is None else asdict(recon),
-        levels=rows, files=[str(p.relative_to(out)) for p in written], timings=list(display.timings),
-        budget=None if budget is None else asdict(budget), lods_withheld=withheld, bag=project.outputs.bag)
+        origin=[float(v) for v in scan.origin],
+        reconstruction=None if surface.reconstruction is None else asdict(surface.reconstruction),
+        levels=list(publication.deviation), files=[str(p.relative_to(out)) for p in written],
+        timings=list(display.timings), budget=None if budget is None else asdict(budget),
+        lods_withheld=choices["lods_withheld"], bag=project.outputs.bag)

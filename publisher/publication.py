@@ -1,18 +1,24 @@
 """The document model every deliverable is built from, computed once so the PDF and the HTML agree.
 
-Builders (``publisher.builders.*``) are functions ``Publication -> {relative path: bytes}``; they never
-read the project file or the inputs themselves, and never write files (``publisher.output`` does).
+Builders (``publisher.builders.*``) turn it into a :class:`~publisher.builders.built.Built` (files and
+facts); they never read the project file or the inputs themselves, and never write files
+(``publisher.output`` does).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .config import Project
 from .model import Lod, Segment, View
 from .report import DeviationRow
+
+if TYPE_CHECKING:
+    from .builders.levels import LevelsFacts
+    from .stages.reconstruct import ReconstructionReport
 
 __all__ = ["Publication", "default_segments"]
 
@@ -27,8 +33,10 @@ class Publication:
     views : camera presets, "default" first
     lods : every level, "full" first, with its deviation
     deviation : the rows of report/deviation.json
-    reconstruction : the reconstruction report as a dict, or None for mesh inputs
-    software : name -> version of the tools that made it (for provenance pages and manifests)
+    reconstruction : what the reconstruction did, or None for mesh inputs
+    software : name -> version of what the stages ran (each builder adds its own)
+    level_files : what the levels builder made and whether lods/ is carried (None: not built, as in
+        tests that make a Publication by hand)
     """
 
     project: Project
@@ -37,8 +45,9 @@ class Publication:
     views: tuple[View, ...]
     lods: tuple[Lod, ...]
     deviation: tuple[DeviationRow, ...]
-    reconstruction: dict | None = None
+    reconstruction: ReconstructionReport | None = None
     software: dict[str, str] = field(default_factory=dict)
+    level_files: LevelsFacts | None = None
 
     @property
     def identifier(self) -> str:

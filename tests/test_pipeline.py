@@ -112,8 +112,8 @@ def test_an_unchanged_jpeg_texture_is_written_once_as_itself(tmp_path):
 
     from PIL import Image
 
-    from publisher.model import Lod, Mesh, Scan, Texture
-    from publisher.pipeline import lod_files
+    from publisher.builders.levels import lod_files
+    from publisher.model import Lod, Mesh, Texture
 
     rng = np.random.default_rng(1)
     pixels = rng.integers(0, 255, (64, 64, 3), dtype=np.uint8)
@@ -128,7 +128,7 @@ def test_an_unchanged_jpeg_texture_is_written_once_as_itself(tmp_path):
     baked = mesh.with_(texture=Texture(pixels))
     lods = [Lod("full", mesh, "original"), Lod("d50", mesh.with_(faces=faces[:1], uvs=uvs[:1], labels=np.zeros(1, np.int32)), "quadric"),
             Lod("d10", baked, "quadric")]
-    files = lod_files(lods, Scan(mesh, np.zeros(3), (), "ply"), glb=False)
+    files = lod_files(lods, np.zeros(3), glb=False)
     assert sorted(files) == ["lods/d10.ply", "lods/d10.png", "lods/d50.ply", "lods/full.jpg", "lods/full.ply"]
     assert files["lods/full.jpg"] == buffer.getvalue()
     for name, data in files.items():

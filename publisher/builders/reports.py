@@ -1,9 +1,11 @@
-"""``report/sizes.json``, ``.csv``, ``.md``: the paper's Table 2 for one object.
+"""``report/``: the deviation table, the reconstruction facts and the sizes table (the paper's Table 2).
 
-One row per level: its faces, the PLY and glTF files, the U3D stream (raw and Flate-compressed, as the
-PDF embeds it), and, in the row of the level each deliverable carries, the PDF, the single-file HTML,
-the ``html/`` folder and the e-mail zip. Every figure is measured on bytes the build made; the level
-of the PDF is found by matching its embedded 3D stream against each level's U3D.
+    built = build(publication, levels, html=html_facts, pdf=pdf_facts)     # Built[ReportFacts]
+
+The sizes table has one row per level: its faces, the PLY and glTF files, its texture, the U3D stream
+(raw and Flate-compressed, as the PDF embeds it), and, in the row of the level each deliverable carries,
+the PDF, the single-file HTML, the ``html/`` folder and the e-mail zip. Every figure is a fact of the
+builder that made the bytes (levels, html, pdf); nothing is re-encoded or re-opened here.
 """
 
 from __future__ import annotations
@@ -11,19 +13,31 @@ from __future__ import annotations
 import csv
 import io
 import json
-import zlib
 from dataclasses import asdict, dataclass
-from typing import Mapping
+from typing import TYPE_CHECKING
 
-from .publication import Publication
+from ..publication import Publication
+from ..report import deviation_csv, deviation_json, deviation_markdown
+from .built import Built
+from .levels import LevelsFacts
 
-__all__ = ["SizeRow", "size_rows", "sizes_files", "format_sizes", "human_size"]
+if TYPE_CHECKING:  # the html and pdf builders are imported only by builds that run them
+    from .html import HtmlFacts
+    from .pdf import PdfFacts
+
+__all__ = ["NAME", "MAKES", "ReportFacts", "SizeRow", "build", "report_files", "size_rows", "sizes_files",
+           "format_sizes", "human_size"]
+
+NAME = "reports"
+MAKES = ("report/deviation.json", "report/deviation.csv", "report/deviation.md", "report/reconstruction.json",
+         "report/sizes.json", "report/sizes.csv", "report/sizes.md")
 
 
 @dataclass(frozen=True)
 class SizeRow:
     """Bytes of one level in each format (None: not made); pdf, html, html_folder and zip only in
-    the row of the level that deliverable carries."""
+    the row of the level that deliverable carries; texture_heavier : its texture file is larger than
+    its geometry (the PLY)."""
 
     level: str
     faces: int
@@ -35,6 +49,15 @@ class SizeRow:
     html: int | None = None
     html_folder: int | None = None
     zip: int | None = None
+    texture: int | None = None
+    texture_heavier: bool = False
+
+
+@dataclass(frozen=True)
+class ReportFacts:
+    """sizes : the rows of report/sizes.json."""
+
+    sizes: tuple[SizeRow, ...]
 
 
 def human_size(n: int | None) -> str:
@@ -46,80 +69,46 @@ def human_size(n: int | None) -> str:
     return f"{n} B"
 
 
-def _embedded_u3d(pdf: bytes) -> list[bytes]:
-    """The U3D streams of a PDF, decoded (3D annotations of the native engine, RichMedia assets of
-    media9's): every stream whose data starts with the U3D file header block type."""
-    import pikepdf
-
-    found = []
-    with pikepdf.open(io.BytesIO(pdf)) as doc:
-        for obj in doc.objects:
-            if isinstance(obj, pikepdf.Stream) and obj.get("/Subtype") != "/Image":
-                try:
-                    data = obj.read_bytes()
-                except pikepdf.PdfError:
-                    continue
-                if data[:4] == b"U3D\0":
-                    found.append(data)
-    return found
+def report_files(publication: Publication) -> dict[str, bytes]:
+    """The deviation table as JSON, CSV and Markdown; the reconstruction facts as JSON."""
+    project, rows = publication.project, list(publication.deviation)
+    diagonal = publication.lods[0].mesh.diagonal()
+    files = {"report/deviation.json": deviation_json(rows, project.units, diagonal),
+             "report/deviation.csv": deviation_csv(rows),
+             "report/deviation.md": deviation_markdown(rows, project.units, project.object.title)}
+    if publication.reconstruction is not None:
+        text = json.dumps(asdict(publication.reconstruction), indent=2) + "\n"
+        files["report/reconstruction.json"] = text.encode()
+    return files
 
 
-def _u3d_sizes(publication: Publication) -> dict[str, bytes]:
-    """Level name -> U3D bytes, encoded with the project's PDF settings (surfaces only)."""
-    from .builders.pdf.model3d import build_model3d
-    from .errors import StageError
-
-    out = {}
-    for lod in publication.lods:
-        if lod.mesh.is_point_cloud:
-            continue
-        try:
-            out[lod.name] = build_model3d(lod, publication.segments, publication.project.pdf).data
-        except StageError:
-            continue
-    return out
-
-
-def size_rows(publication: Publication, files: Mapping[str, bytes], ply_sizes: Mapping[str, int]) -> list[SizeRow]:
-    """The table for ``publication`` whose deliverables are ``files`` (relative path -> bytes)."""
-    ident = publication.identifier
-    u3d = _u3d_sizes(publication)
-    pdf = files.get(f"{ident}.pdf")
-    pdf_level = None
-    if pdf is not None:
-        embedded = _embedded_u3d(pdf)
-        pdf_level = next((name for name, data in u3d.items() if data in embedded), None)
-    html_level = None
-    if f"{ident}.html" in files:
-        from .builders.html.models import choose_lods
-
-        html_level = choose_lods(publication.lods, publication.project.html)[0].name
-    folder = sum(len(data) for name, data in files.items() if name.startswith("html/")) or None
+def size_rows(levels: LevelsFacts, html: HtmlFacts | None = None, pdf: PdfFacts | None = None) -> list[SizeRow]:
+    """The table from the builders' facts: the level files made, the HTML and the PDF (None: not built)."""
+    u3d = {} if pdf is None else {s.level: s for s in pdf.u3d}
     rows = []
-    for lod in publication.lods:
-        name = lod.name
-        data = u3d.get(name)
-        row = SizeRow(name, lod.mesh.n_faces, ply_sizes.get(name),
-                      len(files[f"lods/{name}.glb"]) if f"lods/{name}.glb" in files else None,
-                      None if data is None else len(data), None if data is None else len(zlib.compress(data, 6)))
-        if name == pdf_level:
-            row = SizeRow(**{**asdict(row), "pdf": len(pdf)})
-        if name == html_level:
-            row = SizeRow(**{**asdict(row), "html": len(files[f"{ident}.html"]), "html_folder": folder,
-                             "zip": len(files[f"{ident}-email.zip"]) if f"{ident}-email.zip" in files else None})
+    for f in levels.levels:
+        stream = u3d.get(f.level)
+        row = SizeRow(f.level, f.faces, f.ply, f.glb, None if stream is None else stream.raw,
+                      None if stream is None else stream.flate, texture=f.texture,
+                      texture_heavier=f.texture is not None and f.texture > f.ply)
+        if pdf is not None and f.level == pdf.level:
+            row = SizeRow(**{**asdict(row), "pdf": pdf.pdf})
+        if html is not None and f.level == html.levels[0]:
+            row = SizeRow(**{**asdict(row), "html": html.page, "html_folder": html.folder or None, "zip": html.zip})
         rows.append(row)
     return rows
 
 
-COLUMNS = ("level", "faces", "PLY", "glTF", "U3D", "U3D (Flate)", "PDF", "HTML", "html/", "zip")
+COLUMNS = ("level", "faces", "PLY", "glTF", "texture", "U3D", "U3D (Flate)", "PDF", "HTML", "html/", "zip")
 
 
 def format_sizes(rows: list[SizeRow]) -> list[list[str]]:
-    """The table as text cells, header first (sizes in kB/MB)."""
+    """The table as text cells, header first (sizes in kB/MB; a texture larger than its PLY marked "*")."""
     table = [list(COLUMNS)]
     for r in rows:
-        table.append([r.level, f"{r.faces:,}", *(human_size(v) for v in (r.ply, r.glb, r.u3d, r.u3d_flate, r.pdf,
-                                                                     r.html, r.html_folder, r.zip))])
+        texture = human_size(r.texture) + (" *" if r.texture_heavier else "")
+        table.append([r.level, f"{r.faces:,}", human_size(r.ply), human_size(r.glb), texture,
+                      *(human_size(v) for v in (r.u3d, r.u3d_flate, r.pdf, r.html, r.html_folder, r.zip))])
     return table
 
 
@@ -132,13 +121,15 @@ def _markdown(rows: list[SizeRow], title: str, notes: list[str]) -> bytes:
     return ("\n".join(lines) + "\n").encode("utf-8")
 
 
-def sizes_files(publication: Publication, files: Mapping[str, bytes], ply_sizes: Mapping[str, int]) -> dict[str, bytes]:
-    """``report/sizes.json``, ``.csv`` and ``.md``."""
-    rows = size_rows(publication, files, ply_sizes)
+def sizes_files(publication: Publication, rows: list[SizeRow], pdf_built: bool) -> dict[str, bytes]:
+    """``report/sizes.json``, ``.csv`` and ``.md`` of ``rows``."""
     notes = ["PLY and glTF: the level files under lods/ (PLY sizes are measured even when the licence keeps "
-             "lods/ out of the deliverable). U3D: the level encoded as the PDF embeds it; Flate: zlib level 6.",
+             "lods/ out of the deliverable). U3D: the level encoded as the PDF embeds it; Flate: zlib level 6."
+             + ("" if pdf_built else " The PDF is not built, so no level is encoded as U3D."),
              "PDF, HTML (single file), html/ (folder) and zip (the e-mail package) are in the row of the level "
-             "they carry (the HTML's largest level; it also carries smaller ones)."]
+             "they carry (the HTML's largest level; it also carries smaller ones).",
+             "texture: the level's texture file under lods/ (a JPEG the levels share counts in each row); "
+             "* when it is larger than the level's geometry (its PLY)."]
     doc = {"object": publication.identifier, "levels": [asdict(r) for r in rows]}
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
@@ -148,3 +139,11 @@ def sizes_files(publication: Publication, files: Mapping[str, bytes], ply_sizes:
     return {"report/sizes.json": (json.dumps(doc, indent=2) + "\n").encode(),
             "report/sizes.csv": out.getvalue().encode(),
             "report/sizes.md": _markdown(rows, publication.project.object.title, notes)}
+
+
+def build(publication: Publication, levels: LevelsFacts, html: HtmlFacts | None = None,
+          pdf: PdfFacts | None = None) -> Built[ReportFacts]:
+    """``report/``: the deviation and reconstruction reports and the sizes table of what was built."""
+    rows = size_rows(levels, html, pdf)
+    files = {**report_files(publication), **sizes_files(publication, rows, pdf is not None)}
+    return Built(NAME, files, ReportFacts(tuple(rows)))

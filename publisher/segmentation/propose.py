@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import AutoSegmentation, Project
-from ..ingest import read_scan, write_ply
-from ..ingest.fuse import fuse_scans
+from ..ingest import write_ply
 from ..model import Mesh
 from ..render import fit_camera, render
 from .assign import palette
@@ -81,14 +80,12 @@ def proposal_files(mesh: Mesh, origin: np.ndarray, proposal: Proposal, project_n
 
 
 def run_proposal(project: Project, project_path: Path, display, method: str | None = None):
-    """Ingest (and reconstruct) the project's inputs, propose segments; return (files, proposal)."""
-    from ..pipeline import surface_of
+    """The build's first stages (ingest, reconstruct: :func:`publisher.pipeline.prepare_surface`), then
+    propose segments; return (files, proposal)."""
+    from ..pipeline import prepare_surface
 
-    with display.stage("ingest"):
-        scan = fuse_scans([read_scan(p) for p in project.input_paths()], project_file=project_path)
-    with display.stage("reconstruct"):
-        full, _, _ = surface_of(scan, project)
+    surface = prepare_surface(project, project_path, display)
     with display.stage("propose"):
-        proposal = propose(full, project.segmentation.auto, method)
-    files = proposal_files(full, scan.origin, proposal, project_path.name, project.up_axis)
+        proposal = propose(surface.full, project.segmentation.auto, method)
+    files = proposal_files(surface.full, surface.scan.origin, proposal, project_path.name, project.up_axis)
     return files, proposal

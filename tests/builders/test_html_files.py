@@ -186,3 +186,21 @@ def test_texture_is_a_progressive_jpeg_of_the_baseline_pixels():
     image = Image.fromarray(np.asarray(texture.image)[..., :3]).resize((256, 128), Image.Resampling.LANCZOS)
     image.save(baseline, format="JPEG", quality=85, optimize=True, progressive=False)
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(jpeg))), np.asarray(Image.open(baseline)))
+
+
+def test_the_footer_names_withheld_levels_and_why():
+    """A build whose licence withholds lods/ says so on the page (levels named, with the reason); a build
+    that carries them adds nothing to the footer."""
+    import dataclasses
+
+    from publisher.builders.levels import LevelsFacts, Withholding
+
+    publication = make_publication()
+    reason = "the licence https://rightsstatements.org/vocab/InC/1.0/ does not allow redistribution"
+    withheld = dataclasses.replace(publication, level_files=LevelsFacts((), Withholding(reason, "set it"), ()))
+    footer = build_html(withheld)["html/index.html"].decode().split('id="hp-rights"')[1].split("</footer>")[0]
+    names = ", ".join(lod.name for lod in publication.lods)
+    assert f"Level meshes withheld from this deliverable ({names}): {reason}" in footer and "set it" not in footer
+    carried = dataclasses.replace(publication, level_files=LevelsFacts((), None, ("ply", "glb")))
+    plain = build_html(carried)["html/index.html"].decode().split('id="hp-rights"')[1].split("</footer>")[0]
+    assert "withheld" not in plain

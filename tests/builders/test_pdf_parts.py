@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import re
+import zlib
+from pathlib import Path
 
 import jinja2
 import numpy as np
+import pikepdf
 import pytest
 
 import u3d
@@ -150,14 +155,87 @@ def test_textured_level_embeds_its_texture():
         assert f.mesh_of(m.name).uvs is not None
 
 
-def test_the_pipeline_runs_the_pdf_builder_when_enabled():
-    from publisher.pipeline import deliverable_builders
-    from tests.builders.conftest_pdf import project
+def _embedded_u3d(pdf: bytes) -> list[bytes]:
+    """The PDF's U3D streams, read back with pikepdf (streams whose data starts with the U3D header)."""
+    found = []
+    with pikepdf.open(io.BytesIO(pdf)) as doc:
+        for obj in doc.objects:
+            if isinstance(obj, pikepdf.Stream) and obj.get("/Subtype") != "/Image":
+                data = obj.read_bytes()
+                if data[:4] == b"U3D\0":
+                    found.append(data)
+    return found
 
-    assert "pdf" in [name for name, _ in deliverable_builders(project())]
-    assert "pdf" not in [name for name, _ in deliverable_builders(project(pdf={"enabled": False}))]
-    files = dict(deliverable_builders(project()))["pdf"](publication(pdf={"engine": "native"}))
-    assert list(files) == ["test-column.pdf"] and files["test-column.pdf"].startswith(b"%PDF-")
+
+@pytest.mark.parametrize("report", [True, False])
+def test_the_pdf_builder_says_what_it_embedded_and_what_ran(report):
+    """The builder's facts are what the file holds: the level whose U3D is embedded (read back from the
+    PDF), the engine that ran, and every surface level's U3D size only when the report asks for them."""
+    from publisher.builders import pdf as pdf_builder
+
+    pub = publication(pdf={"engine": "native", "lod": "d25"})
+    pub = dataclasses.replace(pub, project=pub.project.model_copy(
+        update={"outputs": pub.project.outputs.model_copy(update={"report": report})}))
+    built = pdf_builder.build(pub)
+    assert built.name == "pdf" and list(built.files) == ["test-column.pdf"]
+    data = built.files["test-column.pdf"]
+    facts = built.facts
+    assert (facts.level, facts.engine, facts.program, facts.pdf) == ("d25", "native", None, len(data))
+    assert built.software["pdf engine"] == "native" and "pikepdf" in built.software
+    sizes = {s.level: s for s in facts.u3d}
+    assert set(sizes) == ({"full", "d25"} if report else {"d25"})
+    (embedded,) = _embedded_u3d(data)
+    assert sizes["d25"].raw == len(embedded) and sizes["d25"].flate == len(zlib.compress(embedded, 6))
+    if report:
+        assert sizes["full"].raw > sizes["d25"].raw
+
+
+def _facts(doc, label):
+    return next(f.value for f in doc.processing if f.label == label)
+
+
+def test_provenance_lists_the_input_files_of_every_segment():
+    """With one input per segment ([[segments]] input = ...) the provenance page names those files
+    (it printed an empty "Input files")."""
+    from publisher.builders.pdf import prepare_document
+    from publisher.config import project_from_dict
+
+    segments = [{"id": s.id, "name": s.name, "input": f"{s.id}.ply"} for s in SEGMENTS]
+    per_segment = project_from_dict({"units": "m", "object": {"title": "T", "identifier": "t", "licence": "MIT"},
+                                     "segments": segments}, source=Path("publisher.toml"))
+    pub = dataclasses.replace(publication(), project=per_segment)
+    assert _facts(prepare_document(pub), "Input files") == "base.ply, shaft.ply, capital.ply"
+    assert _facts(prepare_document(publication()), "Input files") == "column.ply"
+
+
+def test_the_provenance_software_is_what_the_builder_ran():
+    from publisher.builders.pdf import build_pdf
+
+    result = build_pdf(publication(pdf={"engine": "native"}))
+    listed = _facts(result.document, "Software")
+    assert "heritage-publisher test" in listed and "pdf engine native" in listed and "pikepdf" in listed
+
+
+def _rights_text(pub) -> str:
+    from publisher.builders.pdf import prepare_document
+
+    return " ".join(prepare_document(pub).rights)
+
+
+def test_the_rights_page_says_what_this_build_delivered():
+    """Withheld levels are named as withheld, with the reason; delivered ones in the formats carried."""
+    from publisher.builders.levels import LevelsFacts, Withholding
+
+    pub = publication()
+    carried = dataclasses.replace(pub, level_files=LevelsFacts((), None, ("ply", "glb")))
+    assert "delivered beside this file as binary PLY and glTF binary (lods/)" in _rights_text(carried)
+    ply_only = dataclasses.replace(pub, level_files=LevelsFacts((), None, ("ply",)))
+    assert "as binary PLY (lods/), with the deviation report" in _rights_text(ply_only)
+    reason = "the licence https://rightsstatements.org/vocab/InC/1.0/ does not allow redistribution"
+    withheld = dataclasses.replace(pub, level_files=LevelsFacts((), Withholding(reason, "set ..."), ()))
+    text = _rights_text(withheld)
+    assert f"The level meshes (full, d25) are withheld from this deliverable: {reason}" in text
+    assert "delivered beside this file as" not in text and "set ..." not in text
 
 
 def _triangles(positions, faces, step):

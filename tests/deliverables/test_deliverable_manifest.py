@@ -10,6 +10,7 @@ import pikepdf
 
 from publisher.ingest import read_scan
 from publisher.manifest import parameters
+from tests.builders.conftest_pdf import page_text
 from tests.conftest import cli, sha256
 from tests.deliverables.conftest import tree
 
@@ -47,6 +48,10 @@ def test_manifest_inputs_parameters_software(built, full_project, small_column_p
     software = doc["software"]
     assert software["heritage-publisher"] and software["pymeshlab"] and software["pikepdf"]
     assert software["three.js"].startswith("r1") and software["pdf engine"] == "native"
+    assert "reportlab" in software and "tex" not in software and "bagit" not in software  # what ran
+    text = " ".join(page_text(built / "test-column.pdf").split())  # the provenance page: the same versions
+    for name in ("heritage-publisher", "pymeshlab", "pikepdf", "reportlab", "pdf engine"):
+        assert f"{name} {software[name]}" in text
     assert doc["built"] == "2023-11-14T22:13:20Z" and doc["source_date_epoch"] == 1700000000
     assert doc["object"]["identifier"] == "test-column" and doc["object"]["licence"] == "CC0-1.0"
     assert str(built.parent) not in (built / "manifest.json").read_text()  # no machine-specific paths
@@ -110,8 +115,14 @@ def test_sizes_table_measures_the_files(built):
     assert len(html_rows) == 1 and html_rows[0]["zip"] == len(files["test-column-email.zip"])
     assert html_rows[0]["html"] == len(files["test-column.html"])
     assert html_rows[0]["html_folder"] == sum(len(v) for k, v in files.items() if k.startswith("html/"))
+    assert rows["d25"]["texture"] == len(files["lods/d25.png"]) and rows["full"]["texture"] is None
+    assert rows["d25"]["texture_heavier"] == (rows["d25"]["texture"] > rows["d25"]["ply"])
+    with pikepdf.open(built / "test-column.pdf") as pdf:  # the PDF row is the level whose U3D it embeds
+        streams = [o.read_bytes() for o in pdf.objects if isinstance(o, pikepdf.Stream)
+                   and o.get("/Subtype") != "/Image" and o.read_bytes()[:4] == b"U3D\0"]
+    assert [len(s) for s in streams] == [pdf_rows[0]["u3d"]]
     md = files["report/sizes.md"].decode()
-    assert "| level | faces | PLY | glTF | U3D | U3D (Flate) | PDF | HTML | html/ | zip |" in md
+    assert "| level | faces | PLY | glTF | texture | U3D | U3D (Flate) | PDF | HTML | html/ | zip |" in md
     assert files["report/sizes.csv"].decode().splitlines()[0].startswith("level,faces,ply,glb,u3d")
 
 

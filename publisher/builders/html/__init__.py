@@ -10,7 +10,11 @@ esbuild, ``templates/html/src``) unpacks it in memory. The page makes no network
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ...publication import Publication
+from ...software import three_revision, versions
+from ..built import Built
 from .bundle import bundle_path, viewer_script
 from .draco import DracoDecoder, decoder_files
 from .escape import payload_text, script_json
@@ -18,7 +22,23 @@ from .models import choose_lods, encode_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
 
-__all__ = ["build_html", "model_script", "draco_script", "bundle_path"]
+__all__ = ["NAME", "MAKES", "HtmlFacts", "build", "build_html", "model_script", "draco_script", "bundle_path"]
+
+NAME = "html"
+MAKES = ("html/index.html", "html/viewer.js", "html/model.js", "html/draco_decoder.js", "<id>.html",
+         "<id>-email.zip")
+
+
+@dataclass(frozen=True)
+class HtmlFacts:
+    """levels : the levels the page carries, largest first; codec : "meshopt" or "draco"; page : bytes
+    of the single file; folder : bytes of everything under html/; zip : bytes of the e-mail zip."""
+
+    levels: tuple[str, ...]
+    codec: str
+    page: int
+    folder: int
+    zip: int
 
 
 def model_script(payloads: list[Payload]) -> str:
@@ -49,8 +69,24 @@ def _page_bytes(data: bytes, compress: bool) -> int:
     return len(payload_text(data, compress, _inline_text(compress))[0])
 
 
+def build(publication: Publication) -> Built[HtmlFacts]:
+    """The pipeline's builder: the HTML deliverables of ``publication`` and what they carry."""
+    files, lods, codec = _html_files(publication)
+    ident = publication.identifier
+    facts = HtmlFacts(tuple(lod.name for lod in lods), codec, len(files[f"{ident}.html"]),
+                      sum(len(data) for name, data in files.items() if name.startswith("html/")),
+                      len(files[f"{ident}-email.zip"]))
+    software = {**versions(("jinja2", "meshopt", "pillow")), "three.js": three_revision() or "unknown"}
+    return Built(NAME, files, facts, software)
+
+
 def build_html(publication: Publication) -> dict[str, bytes]:
     """The HTML deliverables of ``publication``: {relative path: bytes}."""
+    return _html_files(publication)[0]
+
+
+def _html_files(publication: Publication):
+    """(files, the levels carried, the codec)."""
     settings = publication.project.html
     viewer = viewer_script()
     lods = choose_lods(publication.lods, settings)
@@ -74,4 +110,4 @@ def build_html(publication: Publication) -> dict[str, bytes]:
     }
     if decoder is not None:
         files["html/draco_decoder.js"] = draco_script(decoder, settings.compress_payload).encode("utf-8")
-    return files
+    return files, lods, codec

@@ -25,7 +25,7 @@ from .bundle import boot_script, page_style
 from .draco import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
 from .octets import CHARSET, marker, page_bytes
-from .rights import licence_url, rights_lines
+from .rights import licence_url, rights_lines, withheld_note
 
 __all__ = ["Payload", "page_config", "render_page", "csp"]
 
@@ -172,7 +172,8 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "csp": csp(inline, external=not single, blob_scripts=packed),
         "generator": f"heritage-publisher {__version__}",
         "object": project.object, "rights": {"licence": project.object.licence,
-                                             "licence_url": licence_url(project.object.licence)},
+                                             "licence_url": licence_url(project.object.licence),
+                                             "withheld": withheld_note(publication)},
         "object_facts": _object_facts(publication), "watermark": project.html.watermark,
         "views": publication.views, "segments": [_segment_view(s) for s in publication.segments],
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}

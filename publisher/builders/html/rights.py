@@ -5,8 +5,9 @@ from __future__ import annotations
 import re
 
 from ...config import ObjectMetadata
+from ...publication import Publication
 
-__all__ = ["licence_url", "rights_lines"]
+__all__ = ["licence_url", "rights_lines", "withheld_note"]
 
 _CC = re.compile(r"^CC-(BY(?:-NC)?(?:-ND|-SA)?)-(\d\.\d)$", re.IGNORECASE)
 
@@ -34,3 +35,13 @@ def rights_lines(obj: ObjectMetadata) -> list[str]:
     """The credit stamped on screenshots: title and identifier, then licence, attribution, institution."""
     credit = " · ".join(part for part in (f"Licence: {obj.licence}", obj.attribution, obj.institution) if part)
     return [f"{obj.title} ({obj.identifier})", credit]
+
+
+def withheld_note(publication: Publication) -> str:
+    """The footer's sentence when the levels builder withheld the level meshes (naming them and why),
+    else "" (the page says nothing of files it does not carry)."""
+    facts = publication.level_files
+    if facts is None or facts.withheld is None:
+        return ""
+    names = ", ".join(lod.name for lod in publication.lods)
+    return f"Level meshes withheld from this deliverable ({names}): {facts.withheld.reason}"

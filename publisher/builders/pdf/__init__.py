@@ -1,6 +1,6 @@
 """The 3D PDF report, ``<id>.pdf``: one document model, two engines (media9 via TeX, or reportlab + pikepdf).
 
-    files = pdf_builder(publication)        # {"<id>.pdf": bytes}
+    built = build(publication)              # Built: {"<id>.pdf": bytes}, PdfFacts (level, engine, U3D sizes)
 
 Steps: choose and encode the level (:mod:`.model3d`), the views (:mod:`.views3d`, cameras from
 :mod:`.camera`), the poster (:mod:`.poster`), the document (:mod:`.document`), lay it out with the
@@ -14,13 +14,41 @@ from dataclasses import dataclass
 from ...config import PdfSettings
 from ...errors import StageError
 from ...publication import Publication
+from ...software import program_version, versions
+from ..built import Built
 from .document import Document, make_document
 from .finish import finish_pdf
-from .model3d import choose_lod
+from .model3d import Model3D, build_model3d, choose_lod
 from .poster import poster_image, poster_jpeg
 from .views3d import document_views
 
-__all__ = ["pdf_builder", "build_pdf", "prepare_document", "choose_engine", "PdfResult"]
+__all__ = ["NAME", "MAKES", "build", "build_pdf", "prepare_document", "choose_engine", "pdf_software", "PdfResult",
+           "PdfFacts", "U3DSize"]
+
+NAME = "pdf"
+MAKES = ("<id>.pdf",)
+
+
+@dataclass(frozen=True)
+class U3DSize:
+    """One level's U3D stream as the PDF embeds it: raw bytes and zlib level 6 (Flate) bytes."""
+
+    level: str
+    raw: int
+    flate: int
+
+
+@dataclass(frozen=True)
+class PdfFacts:
+    """level : the level embedded; engine : "latex" or "native", program : the TeX program that ran (or
+    None); pdf : the file's bytes; u3d : the U3D sizes of every surface level (all of them when the
+    report is on, else only the embedded one)."""
+
+    level: str
+    engine: str
+    program: str | None
+    pdf: int
+    u3d: tuple[U3DSize, ...]
 
 
 @dataclass(frozen=True)
@@ -50,24 +78,52 @@ def choose_engine(settings: PdfSettings) -> tuple[str, str | None]:
     return "latex", program
 
 
-def prepare_document(publication: Publication) -> Document:
-    """The document model shared by both engines: level encoded, views, poster, text."""
+def pdf_software(engine: str, program: str | None) -> dict[str, str]:
+    """What shapes the PDF besides the stages: the libraries of ``engine``, the engine and the TeX program."""
+    out = versions(("pillow", "pikepdf", "jinja2") if engine == "latex" else ("pillow", "pikepdf", "reportlab"))
+    out["pdf engine"] = engine if program is None else f"{engine} ({program})"
+    if program:
+        out["tex"] = program_version(program) or program
+    return out
+
+
+def every_level_u3d(publication: Publication, settings: PdfSettings) -> dict[str, Model3D]:
+    """Level name -> its U3D model, for every surface level that encodes (for the sizes table)."""
+    out = {}
+    for lod in publication.lods:
+        if lod.mesh.is_point_cloud:
+            continue
+        try:
+            out[lod.name] = build_model3d(lod, publication.segments, settings)
+        except StageError:
+            continue
+    return out
+
+
+def prepare_document(publication: Publication, software: dict[str, str] | None = None,
+                     encoded: dict[str, Model3D] | None = None) -> Document:
+    """The document model shared by both engines: level encoded (taken from ``encoded`` when there),
+    views, poster, text; ``software`` for the provenance page (default: the publication's)."""
     settings = publication.project.pdf
     if not publication.views:
         raise StageError("the publication has no views", where="pdf")
-    model = choose_lod(publication.lods, publication.segments, settings)
+    model = choose_lod(publication.lods, publication.segments, settings, encoded)
     views = document_views(model, publication.views, settings.ghost_opacity)
     image = poster_image(model.lod.mesh, publication.views[0], settings.poster_size, settings.background)
-    return make_document(publication, model, views, poster_jpeg(image), tuple(settings.poster_size))
+    return make_document(publication, model, views, poster_jpeg(image), tuple(settings.poster_size),
+                         software=software)
 
 
-def build_pdf(publication: Publication, engine: str | None = None) -> PdfResult:
-    """The finished PDF; ``engine`` ("latex", "native" or "auto") overrides the project's setting."""
+def build_pdf(publication: Publication, engine: str | None = None,
+              encoded: dict[str, Model3D] | None = None) -> PdfResult:
+    """The finished PDF; ``engine`` ("latex", "native" or "auto") overrides the project's setting;
+    ``encoded`` levels already encoded with the project's settings are not encoded again."""
     settings = publication.project.pdf
     if engine is not None:
         settings = settings.model_copy(update={"engine": engine})
     chosen, program = choose_engine(settings)
-    doc = prepare_document(publication)
+    software = {**publication.software, **pdf_software(chosen, program)}
+    doc = prepare_document(publication, software, encoded)
     if chosen == "latex":
         from .latex import LINK_PLACEHOLDER, build_latex
 
@@ -80,6 +136,15 @@ def build_pdf(publication: Publication, engine: str | None = None) -> PdfResult:
     return PdfResult(data, chosen, program, doc)
 
 
-def pdf_builder(publication: Publication) -> dict[str, bytes]:
-    """The pipeline's builder: ``{"<id>.pdf": bytes}``."""
-    return {f"{publication.identifier}.pdf": build_pdf(publication).data}
+def build(publication: Publication) -> Built[PdfFacts]:
+    """The pipeline's builder: ``<id>.pdf`` and what it carries. With ``outputs.report`` every level is
+    encoded (once) so the sizes table has every level's U3D; the embedded one is taken from those."""
+    settings = publication.project.pdf
+    encoded = every_level_u3d(publication, settings) if publication.project.outputs.report else {}
+    result = build_pdf(publication, encoded=encoded)
+    model = result.document.model
+    sizes = encoded or {model.lod.name: model}
+    u3d = tuple(U3DSize(name, len(m.data), m.flate_size) for name, m in sizes.items())
+    facts = PdfFacts(model.lod.name, result.engine, result.program, len(result.data), u3d)
+    return Built(NAME, {f"{publication.identifier}.pdf": result.data}, facts,
+                 pdf_software(result.engine, result.program))

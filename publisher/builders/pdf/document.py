@@ -9,6 +9,7 @@ the native engine with reportlab. Numbers are formatted here, never in a templat
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping
 
 from ...config import PdfSettings
 from ...model import Link
@@ -145,14 +146,14 @@ def _acquisition(publication: Publication) -> tuple[Fact, ...]:
     return tuple(Fact(k, v) for k, v in facts if v)
 
 
-def _processing(publication: Publication, model: Model3D) -> tuple[Fact, ...]:
+def _processing(publication: Publication, model: Model3D, software: Mapping[str, str]) -> tuple[Fact, ...]:
     project, units = publication.project, publication.project.units
-    facts = [Fact("Input files", ", ".join(i.path.name for i in project.inputs))]
+    facts = [Fact("Input files", ", ".join(path.name for path in project.input_paths()))]
     r = publication.reconstruction
     if r:
-        facts.append(Fact("Reconstruction", f"screened Poisson at octree depth {r['depth']} from {r['points']:,} points "
-                          f"(normals: {r['normals']}); {r['poisson_faces']:,} faces, {r['trimmed_faces']:,} after "
-                          f"trimming at {_length(r['trim_distance'], units)}"))
+        facts.append(Fact("Reconstruction", f"screened Poisson at octree depth {r.depth} from {r.points:,} points "
+                          f"(normals: {r.normals}); {r.poisson_faces:,} faces, {r.trimmed_faces:,} after "
+                          f"trimming at {_length(r.trim_distance, units)}"))
     levels = "; ".join(f"{lod.name}: {lod.method}, {lod.mesh.n_faces:,} faces" for lod in publication.lods)
     facts.append(Fact("Levels of detail", levels))
     lod = model.lod
@@ -171,9 +172,9 @@ def _processing(publication: Publication, model: Model3D) -> tuple[Fact, ...]:
     if publication.origin.any():
         facts.append(Fact("Coordinate origin", "model coordinates are relative to ("
                           + ", ".join(f"{v:.3f}" for v in publication.origin) + ")"))
-    software = ", ".join(f"{k} {v}" for k, v in sorted(publication.software.items()))
-    if software:
-        facts.append(Fact("Software", software))
+    listed = ", ".join(f"{k} {v}" for k, v in sorted(software.items()))
+    if listed:
+        facts.append(Fact("Software", listed))
     return tuple(facts)
 
 
@@ -188,6 +189,27 @@ def _segment_rows(publication: Publication, model: Model3D) -> tuple[SegmentRow,
     return tuple(rows)
 
 
+_FORMATS = {"ply": "binary PLY", "glb": "glTF binary"}
+
+
+def _delivered(publication: Publication) -> str:
+    """What this build delivered beside the PDF, as the levels builder decided: the level files in
+    their formats, or that they are withheld and why; and the deviation report when written."""
+    facts, report = publication.level_files, publication.project.outputs.report
+    formats = tuple(publication.project.outputs.lod_meshes) if facts is None else facts.formats
+    report_beside = " The deviation report (report/) is delivered beside this file." if report else ""
+    if facts is not None and facts.withheld is not None:
+        names = ", ".join(lod.name for lod in publication.lods)
+        return (f"The level meshes ({names}) are withheld from this deliverable: {facts.withheld.reason}; "
+                f"lods/ is not delivered.{report_beside}")
+    if not formats:
+        return f"The level meshes are not part of this deliverable.{report_beside}"
+    kinds = " and ".join(_FORMATS[f] for f in formats)
+    with_report = ", with the deviation report (report/)" if report else ""
+    return (f"The levels of detail are delivered beside this file as {kinds} (lods/){with_report}; deposit "
+            "those with their checksums.")
+
+
 def _rights(publication: Publication, url: str) -> tuple[str, ...]:
     o = publication.project.object
     paras = [f"This report and the 3D model it contains are published under {o.licence} ({url})."]
@@ -196,8 +218,7 @@ def _rights(publication: Publication, url: str) -> tuple[str, ...]:
     if o.institution:
         paras.append(f"Publisher: {o.institution}.")
     paras.append("A 3D PDF is a presentation copy, not an archival format: PDF/A forbids 3D content and "
-                 "archives list 3D PDF as non-preferred. The levels of detail are delivered beside this file as "
-                 "binary PLY (lods/), with the deviation report (report/); deposit those with their checksums.")
+                 "archives list 3D PDF as non-preferred. " + _delivered(publication))
     if publication.project.pdf.owner_password:
         allowed = [w for w, ok in (("printing", publication.project.pdf.allow_printing),
                                    ("copying", publication.project.pdf.allow_copying),
@@ -226,9 +247,10 @@ def _help(publication: Publication, settings: PdfSettings) -> tuple[tuple[str, .
 
 
 def make_document(publication: Publication, model: Model3D, views: tuple[ViewSpec, ...], poster: bytes,
-                  poster_size: tuple[int, int]) -> Document:
+                  poster_size: tuple[int, int], software: Mapping[str, str] | None = None) -> Document:
     """The document of ``publication`` with ``model`` embedded, its ``views`` ("all" first) and the
-    ``poster`` JPEG of ``poster_size`` (w, h) pixels."""
+    ``poster`` JPEG of ``poster_size`` (w, h) pixels; ``software`` (name -> version) is what made it,
+    for the provenance page (default: the publication's)."""
     o, settings = publication.project.object, publication.project.pdf
     url = licence_url(o.licence)
     facts = [Fact("Identifier", o.identifier), Fact("Institution", o.institution),
@@ -241,6 +263,7 @@ def make_document(publication: Publication, model: Model3D, views: tuple[ViewSpe
         title_facts=tuple(f for f in facts if f.value), model=model, poster=poster, poster_size=poster_size,
         views=views, all_view=ALL_VIEW, segments=_segment_rows(publication, model),
         deviation=_deviation_table(publication, model), acquisition=_acquisition(publication),
-        processing=_processing(publication, model), rights=_rights(publication, url), help=help_paras,
+        processing=_processing(publication, model, publication.software if software is None else software),
+        rights=_rights(publication, url), help=help_paras,
         help_steps=steps, html_location=where, background=tuple(settings.background), lighting=settings.lighting,
         keywords=("3D", "cultural heritage", o.identifier))

@@ -195,14 +195,21 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
                    None if colors is None else settings.colour_bits, n_progressive)
 
 
-def choose_lod(lods: tuple[Lod, ...], segments: tuple[Segment, ...], settings: PdfSettings) -> Model3D:
+def choose_lod(lods: tuple[Lod, ...], segments: tuple[Segment, ...], settings: PdfSettings,
+               encoded: dict[str, Model3D] | None = None) -> Model3D:
     """The model for ``settings.lod``: that level by name, or with "auto" the level with the most
-    faces whose compressed U3D is at most ``max_u3d_bytes`` (the smallest level if none is)."""
+    faces whose compressed U3D is at most ``max_u3d_bytes`` (the smallest level if none is). A level
+    in ``encoded`` (name -> its model with these settings) is not encoded again."""
+    encoded = encoded or {}
+
+    def model_of(lod: Lod) -> Model3D:
+        return encoded[lod.name] if lod.name in encoded else build_model3d(lod, segments, settings)
+
     surfaces = [lod for lod in lods if not lod.mesh.is_point_cloud]
     if settings.lod != "auto":
         for lod in surfaces:
             if lod.name == settings.lod:
-                return build_model3d(lod, segments, settings)
+                return model_of(lod)
         names = ", ".join(lod.name for lod in lods)
         raise StageError(f"pdf.lod is {settings.lod!r}, but the levels are {names}", where="pdf.lod")
     if not surfaces:
@@ -210,7 +217,7 @@ def choose_lod(lods: tuple[Lod, ...], segments: tuple[Segment, ...], settings: P
     ordered = sorted(surfaces, key=lambda lod: -lod.mesh.n_faces)
     model = None
     for lod in ordered:
-        model = build_model3d(lod, segments, settings)
+        model = model_of(lod)
         if model.flate_size <= settings.max_u3d_bytes:
             return model
     return model
