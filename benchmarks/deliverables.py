@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 sys.path.insert(0, str(ROOT))
 
-from publisher.sizes import SizeRow, format_sizes  # noqa: E402
+from publisher.builders.reports import SizeRow, format_sizes  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 # name, scan, up axis, licence, attribution, Poisson depth (clouds)
