@@ -7,17 +7,20 @@ Stages (each a function from frozen values to new frozen values):
 Builders (each returns a :class:`~publisher.builders.built.Built`: its files and the facts it decided;
 later builders read earlier builders' facts, never re-derive them):
 
-    ==========  ==============================  =================================================
-    builder     module                          files
-    ==========  ==============================  =================================================
-    levels      publisher.builders.levels       lods/<level>.ply, .glb, .png, full.jpg (none when
-                                                the licence withholds them)
-    html        publisher.builders.html         html/, <id>.html, <id>-email.zip
-    pdf         publisher.builders.pdf          <id>.pdf
-    reports     publisher.builders.reports      report/deviation.*, reconstruction.json, sizes.*
-    manifest    publisher.manifest              manifest.json
-    bag         publisher.bag                   data/..., bagit.txt, bag-info.txt, *manifest-sha256.txt
-    ==========  ==============================  =================================================
+    ========  ==========================  ==================================================  ===================
+    builder   module                      files                                               reads the facts of
+    ========  ==========================  ==================================================  ===================
+    levels    publisher.builders.levels   lods/<level>.ply, .glb, .png, full.jpg (none when   -
+                                          the licence withholds them)
+    html      publisher.builders.html     html/, <id>.html, <id>-email.zip                    levels (rights)
+    pdf       publisher.builders.pdf      <id>.pdf                                            levels (rights)
+    reports   publisher.builders.reports  report/deviation.*, reconstruction.json, sizes.*    levels, html, pdf
+    manifest  publisher.manifest          manifest.json                                       every builder above
+    bag       publisher.bag               data/..., bagit.txt, bag-info.txt, *manifest-*.txt  -
+    ========  ==========================  ==================================================  ===================
+
+With ``[budget] email`` the budget stage measures candidate pages with the html builder and hands the
+chosen one on; the html builder does not run again.
 
 Only :func:`publisher.output.write_outputs` touches the output folder, once, at the end.
 """
@@ -28,9 +31,11 @@ import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from . import bag as bag_builder
+from . import manifest as manifest_builder
+from .budget import fit_budget
 from .builders import levels as levels_builder
 from .builders import reports as reports_builder
-from .budget import fit_budget
 from .builders.built import Built
 from .config import Project, TextureSettings
 from .errors import PublisherWarning, StageError
@@ -48,8 +53,6 @@ from .stages.lods import make_lods
 from .stages.qa import measure_lods
 from .stages.reconstruct import ReconstructionReport, reconstruct
 from .views import standard_views
-from . import bag as bag_builder
-from . import manifest as manifest_builder
 
 __all__ = ["BuildResult", "Surface", "build", "prepare_surface", "surface_of", "colour_source", "texture_lods"]
 
@@ -165,7 +168,8 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
     with display.stage("lods", total=len(project.lods.levels)) as step:
         lods = make_lods(full, project.lods, progress=step, exact_borders=project.segmentation.borders == "exact")
     source = colour_source(scan, full)
-    if project.texture.enabled and source is not None:
+    baking = project.texture.enabled and source is not None
+    if baking:
         with display.stage("texture", total=len(lods)) as step:
             lods = texture_lods(lods, source, project.texture, progress=step)
     with display.stage("deviation", total=len(lods) - 1) as step:
@@ -183,7 +187,7 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
         project=project, origin=scan.origin, segments=segments, views=standard_views(full, project.up_axis),
         lods=tuple(lods), deviation=tuple(deviation_rows(lods, levels.facts.ply_sizes)),
         reconstruction=surface.reconstruction,
-        software=stage_software(textured=any(lod.mesh.texture is not None for lod in lods)),
+        software=stage_software(textured=baking),
         level_files=levels.facts)
     budget, html = None, None
     if project.budget.email is not None:

@@ -35,7 +35,7 @@ def versions(packages: Iterable[str]) -> dict[str, str]:
 
 def stage_software(textured: bool) -> dict[str, str]:
     """This package, Python and the libraries of the stages (ingest, reconstruction, levels, deviation;
-    xatlas when a texture was baked)."""
+    xatlas when the texture stage ran)."""
     libraries = ("numpy", "scipy", "pymeshlab", *(("xatlas",) if textured else ()))
     return {"heritage-publisher": __version__, "python": platform.python_version(), **versions(libraries)}
 
