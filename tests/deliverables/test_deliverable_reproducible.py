@@ -77,6 +77,7 @@ def test_in_copyright_licence_keeps_the_level_meshes_out(tmp_path, epoch, small_
     assert "InC" in doc["choices"]["lods_withheld"]
     sizes = json.loads(files["report/sizes.json"])["levels"]
     assert all(row["ply"] > 0 for row in sizes)  # measured, not delivered
+    assert all(row["u3d"] is None and row["pdf"] is None for row in sizes)  # no PDF: no level encoded as U3D
     project.write_text(text + '[outputs]\nredistribution = "allowed"\nlod_meshes = ["glb"]\n')
     build(project, tmp_path / "out")
     assert sorted(n for n in tree(tmp_path / "out") if n.startswith("lods/")) == ["lods/d25.glb", "lods/full.glb"]
