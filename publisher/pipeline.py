@@ -214,8 +214,9 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
         choices = {"budget": None if budget is None else asdict(budget),
                    "lods_withheld": None if levels.facts.withheld is None else str(levels.facts.withheld)}
         packaging = bag_builder.software() if project.outputs.bag else {}
-        built.append(manifest_builder.build(publication.project, project_file, scan.sources, built,  # as the
-                                            {**publication.software, **packaging}, choices))  # budget set it
+        # publication.project: the settings in effect, the budget's choice included
+        built.append(manifest_builder.build(publication.project, project_file, scan.sources, built,
+                                            {**publication.software, **packaging}, choices))
     files = {name: data for b in built for name, data in b.files.items()}
     if project.outputs.bag:
         with display.stage("bag"):
