@@ -168,8 +168,7 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
     with display.stage("lods", total=len(project.lods.levels)) as step:
         lods = make_lods(full, project.lods, progress=step, exact_borders=project.segmentation.borders == "exact")
     source = colour_source(scan, full)
-    baking = project.texture.enabled and source is not None
-    if baking:
+    if project.texture.enabled and source is not None:
         with display.stage("texture", total=len(lods)) as step:
             lods = texture_lods(lods, source, project.texture, progress=step)
     with display.stage("deviation", total=len(lods) - 1) as step:
@@ -187,7 +186,8 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
         project=project, origin=scan.origin, segments=segments, views=standard_views(full, project.up_axis),
         lods=tuple(lods), deviation=tuple(deviation_rows(lods, levels.facts.ply_sizes)),
         reconstruction=surface.reconstruction,
-        software=stage_software(textured=baking),
+        software=stage_software(baked=any(lod.mesh.texture is not None and lod.mesh.texture is not scan.mesh.texture
+                                          for lod in lods)),
         level_files=levels.facts)
     budget, html = None, None
     if project.budget.email is not None:

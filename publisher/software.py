@@ -33,10 +33,10 @@ def versions(packages: Iterable[str]) -> dict[str, str]:
     return out
 
 
-def stage_software(textured: bool) -> dict[str, str]:
+def stage_software(baked: bool) -> dict[str, str]:
     """This package, Python and the libraries of the stages (ingest, reconstruction, levels, deviation;
-    xatlas when the texture stage ran)."""
-    libraries = ("numpy", "scipy", "pymeshlab", *(("xatlas",) if textured else ()))
+    xatlas when a level's texture was baked, not the input's own)."""
+    libraries = ("numpy", "scipy", "pymeshlab", *(("xatlas",) if baked else ()))
     return {"heritage-publisher": __version__, "python": platform.python_version(), **versions(libraries)}
 
 
