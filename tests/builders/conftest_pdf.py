@@ -61,7 +61,7 @@ def project(**object_fields):
            "institution": "Museo di prova", "creators": ["Ada Rossi", "Jean Dupont"], "date": "2025",
            "description": "A small generated column.", "attribution": "Museo di prova, CC BY 4.0",
            "acquisition": acquisition, **object_fields}
-    return project_from_dict({"units": "m", "object": obj, "inputs": [{"path": "column.ply"}], "pdf": pdf},
+    return project_from_dict({"units": "m", "up_axis": "z", "object": obj, "inputs": [{"path": "column.ply"}], "pdf": pdf},
                              source=Path("publisher.toml"))
 
 
