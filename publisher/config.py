@@ -292,8 +292,23 @@ class TextureSettings(_Section):
     max_chart_area_fraction: float = Field(0.01, gt=0, le=1)
     """Largest chart as a fraction of the surface area; default 0.01. Larger charts mean fewer seams and
     a much slower, less even packing."""
+    min_size: Annotated[int, Field(ge=64, le=16384)] = 256
+    """Smallest baked texture edge in pixels (default 256); smaller would leave the atlas' charts and
+    gutters too little room, larger makes the smallest levels heavier."""
+    texels_per_sample: float = Field(8.0, gt=0, le=1024)
+    """Texels a level's texture holds per colour value of the source (a vertex, or a texel of its own
+    texture; default 8): more shows the source's colour more faithfully, in more bytes."""
+    min_texels_per_face: float = Field(8.0, gt=0)
+    """Texels per face a baked texture has at least (default 8), so every triangle gets some colour;
+    more makes the larger levels' textures larger."""
+    max_texels_per_face: float = Field(256.0, gt=0)
+    """Texels per face a baked texture has at most (default 256), so a level of few faces is not
+    outweighed by its image; more gives small levels sharper colour and more bytes."""
+    vertex_colour_share: float = Field(0.2, ge=0, le=1)
+    """A level whose vertices number at least this share of the source's colour values keeps
+    per-vertex colour instead of a texture (default 0.2); 1 bakes nearly every level, 0 none."""
 
-    _power_of_two = field_validator("size")(lambda cls, value: _check_power_of_two(value))
+    _power_of_two = field_validator("size", "min_size")(lambda cls, value: _check_power_of_two(value))
 
 
 class HtmlSettings(_Section):

@@ -134,23 +134,40 @@ def colour_source(scan: Scan, full: Mesh) -> Mesh | None:
 
 def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progress=None) -> list[Lod]:
     """Each reduced level up to ``settings.max_faces`` faces gets a UV atlas and a texture baked from
-    ``source`` (the full-resolution colour). The full level keeps the input's own colour or texture;
-    larger levels, and levels whose atlas does not fit the texture size, keep per-vertex colour (with
-    a warning for the latter)."""
-    from .stages.texture import texture_mesh
+    ``source`` (the full-resolution colour), sized to the level (:func:`.stages.texture.texture_size`)
+    and never larger than the texture of the level before it. The full level keeps the input's own
+    colour or texture; larger levels, levels whose vertices hold ``settings.vertex_colour_share`` of the
+    source's colour values, and levels whose atlas fits no allowed size keep per-vertex colour (with a
+    warning for the latter)."""
+    from .stages.texture import colour_samples, keeps_vertex_colour, texture_mesh, texture_size
 
+    samples = colour_samples(source)
+    band = (settings.min_texels_per_face, settings.max_texels_per_face)
+    largest = settings.size
     out = []
-    for lod in lods:
-        if lod.method != "original" and lod.mesh.n_faces <= settings.max_faces:
-            try:
-                mesh = texture_mesh(lod.mesh, source, size=settings.size, padding=settings.padding,
-                                    max_chart_area_fraction=settings.max_chart_area_fraction)
-            except StageError as exc:
-                warnings.warn(f"level {lod.name}: kept per-vertex colour: {exc.message}", PublisherWarning,
-                              stacklevel=2)
-            else:
-                lod = Lod(lod.name, mesh, lod.method, {**lod.parameters, "texture_size": settings.size},
-                          lod.deviation)
+    for lod in lods:  # largest first
+        if lod.mesh.texture is not None:
+            largest = min(largest, max(lod.mesh.texture.size))
+        if (lod.method != "original" and lod.mesh.n_faces <= settings.max_faces
+                and not (lod.mesh.colors is not None
+                         and keeps_vertex_colour(lod.mesh.n_vertices, samples, settings.vertex_colour_share))):
+            size = texture_size(lod.mesh.n_faces, samples, texels_per_sample=settings.texels_per_sample,
+                                texels_per_face=band, smallest=min(settings.min_size, largest), largest=largest)
+            while True:  # an atlas of many charts may need more room than the rule gives
+                try:
+                    mesh = texture_mesh(lod.mesh, source, size=size, padding=settings.padding,
+                                        max_chart_area_fraction=settings.max_chart_area_fraction)
+                except StageError as exc:
+                    if size < largest:
+                        size *= 2
+                        continue
+                    warnings.warn(f"level {lod.name}: kept per-vertex colour: {exc.message}", PublisherWarning,
+                                  stacklevel=2)
+                else:
+                    lod = Lod(lod.name, mesh, lod.method, {**lod.parameters, "texture_size": size},
+                              lod.deviation)
+                    largest = size
+                break
         out.append(lod)
         if progress is not None:
             progress()

@@ -10,8 +10,11 @@ from scipy import ndimage
 
 from publisher import meshlab
 from publisher.model import Mesh, Texture
-from publisher.stages.texture import (bake, colour_error, coverage, dilate, rasterise, sample_image,
-                                      sample_texture, texture_mesh, unwrap)
+from publisher.config import TextureSettings
+from publisher.model import Lod
+from publisher.pipeline import texture_lods
+from publisher.stages.texture import (bake, colour_error, colour_samples, coverage, dilate, keeps_vertex_colour,
+                                      rasterise, sample_image, sample_texture, texture_mesh, texture_size, unwrap)
 
 BALI = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "bali_mask"
 BALI_GLTF = BALI / "mask-gltf-2.0_separated-valid.gltf"
@@ -135,6 +138,55 @@ def test_padding_fills_texels_around_charts(full, unwrapped):
     assert np.abs(bare[ring] - nearest[ring]).mean() > 2 * np.abs(padded[ring] - nearest[ring]).mean()
     far = distance > 6
     assert (np.ptp(padded[far], axis=0) == 0).all()  # one flat fill colour away from the charts
+
+
+RULE = dict(texels_per_sample=8.0, texels_per_face=(8.0, 256.0), smallest=256, largest=2048)
+
+
+@pytest.mark.parametrize("samples", [2_000, 35_000, 1_500_000])
+def test_texture_size_follows_faces_and_source(samples):
+    faces = [300_000, 100_000, 20_000, 5_000, 1_000, 200, 20]
+    sizes = [texture_size(f, samples, **RULE) for f in faces]
+    assert all(s & (s - 1) == 0 and 256 <= s <= 2048 for s in sizes), sizes
+    assert sizes == sorted(sizes, reverse=True), sizes  # fewer faces never get a larger texture
+    for f, s in zip(faces, sizes):
+        if 256 < s < 2048:  # not clamped: within the band, up to the power-of-two rounding (sqrt 2 per edge)
+            assert 8 / 2 <= s * s / f <= 256 * 2, (f, s)
+            assert s * s <= 2 * max(8 * samples, 8 * f), (f, s)  # no more than the source holds
+    assert sizes[0] > sizes[-1] or samples < 10_000
+
+
+def test_texture_size_stops_at_the_source_resolution():
+    # a level of many faces from a source of few colour values gets what the source holds, not more
+    assert texture_size(200_000, 8_000, **RULE) < texture_size(200_000, 500_000, **RULE)
+    assert texture_size(200_000, 8_000, **{**RULE, "texels_per_face": (0.1, 256.0)}) == 256
+
+
+def test_colour_samples_counts_vertices_or_covered_texels(full):
+    assert colour_samples(full) == full.n_vertices
+    plane = textured_plane()  # planar UVs over the whole image
+    assert 0.95 * 256 * 256 <= colour_samples(plane) <= 256 * 256
+    assert keeps_vertex_colour(500, 1000, 0.2) and not keeps_vertex_colour(100, 1000, 0.2)
+
+
+def test_texture_lods_sizes_each_level(full):
+    levels = [Lod("full", full, "original")]
+    for faces in (12_000, 2_000, 300):
+        levels.append(Lod(f"f{faces}", decimate(full, faces), "quadric"))
+    settings = TextureSettings(size=1024, min_size=64, texels_per_sample=4.0, vertex_colour_share=0.3)
+    out = texture_lods(levels, full, settings)
+    assert out[0].mesh is full  # the full level keeps its own colour
+    # f12000 holds more than 30 % of the source's colour values: per-vertex colour, no texture
+    assert out[1].mesh.texture is None and out[1].mesh.colors is not None
+    sizes = [lod.mesh.texture.size[0] for lod in out[2:]]
+    assert sizes == [lod.parameters["texture_size"] for lod in out[2:]]
+    assert sizes[0] >= sizes[1] and sizes[1] < 1024, sizes  # the smallest level is not baked at the cap
+    samples = colour_samples(full)
+    for lod, size in zip(out[2:], sizes):
+        rule = texture_size(lod.mesh.n_faces, samples, texels_per_sample=4.0, texels_per_face=(8.0, 256.0),
+                            smallest=64, largest=1024)
+        assert size in (rule, 2 * rule, 4 * rule), (size, rule)  # doubled when the atlas did not fit
+        assert colour_error(lod.mesh, pattern(lod.mesh.vertices)) < 12
 
 
 def test_dilate_grows_by_padding_rings():
