@@ -11,6 +11,7 @@ esbuild, ``templates/html/src``) unpacks it in memory. The page makes no network
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 from ...publication import Publication
 from ...software import three_revision, versions
@@ -18,7 +19,7 @@ from ..built import Built
 from .bundle import bundle_path, viewer_script
 from .draco_decoder import DracoDecoder, decoder_files
 from .escape import payload_text, script_json
-from .models import choose_lods, encode_levels
+from .models import choose_lods, encode_levels, lighter_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
 
@@ -90,8 +91,10 @@ def _html_files(publication: Publication):
     settings = publication.project.html
     viewer = viewer_script()
     lods = choose_lods(publication.lods, settings)
-    codec, glbs = encode_levels(lods, publication.segments, settings,
-                                lambda data: _page_bytes(data, settings.compress_payload))
+    weight = partial(_page_bytes, compress=settings.compress_payload)
+    codec, glbs = encode_levels(lods, publication.segments, settings, weight)
+    if settings.lods == "auto":  # levels named in html.lods are carried as they are
+        lods, glbs = lighter_levels(lods, glbs, weight)
     decoder = decoder_files() if codec == "draco" else None
     inline, scripts = [], []  # raw bytes in the single file's blocks; base64 in model.js's strings
     compress = settings.compress_payload

@@ -16,13 +16,15 @@ from .geometry import position_grid, split_parts
 from .meshopt_glb import encode_meshopt_glb
 from .page_glb import GlbTexture
 
-__all__ = ["choose_lods", "log_spread", "encode_texture", "encode_lod", "encode_levels", "CODECS"]
+__all__ = ["choose_lods", "log_spread", "lighter_levels", "encode_texture", "encode_lod", "encode_levels",
+           "CODECS"]
 
 CODECS = ("meshopt", "draco")
 
 
 def choose_lods(lods: tuple[Lod, ...], settings: HtmlSettings) -> list[Lod]:
-    """The levels the page carries, most faces first.
+    """The levels the page carries, most faces first (the viewer shows the last one first; with "auto",
+    :func:`lighter_levels` then makes it the lightest).
 
     ``settings.lods`` names them, or is "auto": the quadric (and original) levels with at most
     ``max_faces`` faces, thinned to ``max_levels`` spread evenly in log(faces) from the largest to the
@@ -65,6 +67,22 @@ def log_spread(face_counts: list[int], k: int) -> list[int]:
         picked.append(min(free, key=lambda i: (abs(logs[i] - target), i)))
     picked.append(len(logs) - 1)
     return sorted(set(picked))
+
+
+def lighter_levels(lods: list[Lod], glbs: list[bytes],
+                   page_bytes: Callable[[bytes], int]) -> tuple[list[Lod], list[bytes]]:
+    """The levels (most faces first, with their GLBs) each weighing fewer page bytes than every larger
+    one kept: a level that is coarser yet no lighter than its parent shows less and no sooner, so it is
+    left out. The largest is always kept, and the last one, which the viewer shows first, is the
+    lightest to unpack, decode and draw. ``page_bytes(data)`` is what ``data`` weighs in the page."""
+    kept_lods, kept_glbs, lightest = [], [], None
+    for lod, glb in zip(lods, glbs):
+        weight = page_bytes(glb)
+        if lightest is None or weight < lightest:
+            kept_lods.append(lod)
+            kept_glbs.append(glb)
+            lightest = weight
+    return kept_lods, kept_glbs
 
 
 def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
