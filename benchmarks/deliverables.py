@@ -2,18 +2,27 @@
 the HTML page, its folder and the e-mail zip; with the build's time by stage.
 
     .venv/bin/python benchmarks/deliverables.py [--quick] [--engine native|latex|auto] [--keep DIR]
+    .venv/bin/python benchmarks/deliverables.py --levels DIR [DIR ...]   # the page levels of kept builds
 
 Each scan is built by ``publisher build`` in a process of its own from a project file written here
 (default levels 75/50/25/10/1 %, textures 2048 px, the PDF's automatic level under 10 MB; the church
 point cloud at Poisson depth 9), with ``SOURCE_DATE_EPOCH`` set; the table printed is the build's own
 ``report/sizes.json``. ``--quick``: levels 25 and 5 %, 1024 px textures. The scans' licences are written
 into the projects as the shared data's README gives them.
+
+After each table, the levels as the page carries them (:func:`print_levels`): per level its faces, its
+texture's edge (baked or the input's own; "vertex" for per-vertex colour), ``lods/<level>.glb``, its
+bytes in the page (``html/model.js``: the level's gzip'd GLB) and whether it is lighter than the
+level before it; then the single file over the PLY of the largest level it carries. ``--levels`` prints
+the same for builds kept earlier (``--keep``), e.g. by another version of the code.
 """
 
 from __future__ import annotations
 
 import argparse
+import base64
 import json
+import re
 import os
 import subprocess
 import sys
@@ -26,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 sys.path.insert(0, str(ROOT))
 
-from publisher.builders.reports import SizeRow, format_sizes  # noqa: E402
+from publisher.builders.reports import SizeRow, format_sizes, human_size  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 # name, scan, up axis, licence, attribution, Poisson depth (clouds)
@@ -76,12 +85,57 @@ def print_table(title: str, rows: list[SizeRow]) -> None:
         print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths))))
 
 
+def page_levels(out: Path) -> dict[str, int]:
+    """Level name -> bytes of its payload in the page (the gzip'd GLB as ``html/model.js`` holds it)."""
+    text = (out / "html" / "model.js").read_text()
+    return {name: len(base64.b64decode(data))
+            for name, data in re.findall(r'HP_MODELS\["([^"]+)"\] = "([^"]*)"', text)}
+
+
+def texture_edge(out: Path, level: str) -> str:
+    """The edge in pixels of a level's texture, from its PLY header's TextureFile, or "vertex"."""
+    from PIL import Image
+
+    head = (out / "lods" / f"{level}.ply").read_bytes()[:4096].split(b"end_header")[0].decode("ascii", "replace")
+    found = re.search(r"comment TextureFile (\S+)", head)
+    if not found:
+        return "vertex"
+    with Image.open(out / "lods" / found.group(1)) as image:
+        return str(max(image.size))
+
+
+def print_levels(title: str, out: Path) -> None:
+    """The per-level table of one kept build (see the module docstring)."""
+    sizes = json.loads((out / "report" / "sizes.json").read_text())["levels"]
+    page = page_levels(out)
+    print(f"\n{title}: levels in the page")
+    print(f"{'level':6} {'faces':>9} {'texture':>8} {'glTF':>10} {'page':>10}  lighter than the one before")
+    before = None
+    for row in sizes:
+        weight = page.get(row["level"])
+        lighter = "" if weight is None else ("-" if before is None else ("yes" if weight < before else "NO"))
+        print(f"{row['level']:6} {row['faces']:9,} {texture_edge(out, row['level']):>8} "
+              f"{human_size(row['glb']):>10} {human_size(weight):>10}  {lighter}")
+        before = weight if weight is not None else before
+    carried = next((row for row in sizes if row.get("html")), None)
+    if carried:
+        print(f"page {human_size(carried['html'])} / PLY of {carried['level']} {human_size(carried['ply'])} = "
+              f"{100 * carried['html'] / carried['ply']:.0f} %")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--engine", choices=["native", "latex", "auto"], default="auto")
     parser.add_argument("--keep", type=Path, default=None, help="keep the deliverables in this folder")
+    parser.add_argument("--levels", type=Path, nargs="+", default=None,
+                        help="only print the page levels of builds kept in these folders")
     args = parser.parse_args()
+    if args.levels:
+        for folder in args.levels:
+            for out in sorted(folder.glob("*/out")):
+                print_levels(f"{folder} {out.parent.name}", out)
+        return
     if not SHARED.is_dir():
         sys.exit(f"no shared scans at {SHARED}")
     env = {**os.environ, "SOURCE_DATE_EPOCH": os.environ.get("SOURCE_DATE_EPOCH", "1700000000")}
@@ -114,6 +168,7 @@ def main() -> None:
                         f"PDF by {engine}; built in {seconds:.0f} s ({stages})", rows)
             for warning in [ln for ln in run.stderr.splitlines() if ln.startswith("publisher: warning")]:
                 print(f"  {warning}")
+            print_levels(name, folder / "out")
 
 
 if __name__ == "__main__":

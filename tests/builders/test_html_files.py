@@ -7,6 +7,7 @@ import io
 import json
 import re
 import zipfile
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -134,6 +135,25 @@ def test_choose_lods(publication):
     assert [lod.name for lod in choose_lods(publication.lods, HtmlSettings(lods=("d2", "full")))] == ["full", "d2"]
     with pytest.raises(ConfigError, match=r"html.lods: no level named d99 \(levels: full, d25, d2\)"):
         choose_lods(publication.lods, HtmlSettings(lods=("d99",)))
+
+
+def test_a_level_heavier_than_its_parent_is_left_out():
+    """A small level with a large noisy texture weighs more than the larger levels: with lods = "auto"
+    the page leaves it out, so the level shown first (the last) is the lightest; named levels stay."""
+    from publisher.model import Texture
+
+    publication = make_publication()
+    d2 = publication.lod("d2")
+    noise = np.random.default_rng(1).integers(0, 256, (1024, 1024, 3), dtype=np.uint8)
+    heavy = Lod("d2", d2.mesh.with_(texture=Texture(noise)), "quadric")
+    publication = replace(publication, lods=(*publication.lods[:2], heavy))
+    page = build_html(publication)["test-column.html"]
+    payloads = _payloads(page)
+    assert list(payloads) == ["full", "d25"]
+    assert len(gzip.compress(payloads["d25"])) < len(gzip.compress(payloads["full"]))
+    named = replace(publication, project=publication.project.model_copy(
+        update={"html": publication.project.html.model_copy(update={"lods": ("full", "d25", "d2")})}))
+    assert list(_payloads(build_html(named)["test-column.html"])) == ["full", "d25", "d2"]
 
 
 def test_auto_levels_are_spread_in_log_faces():
