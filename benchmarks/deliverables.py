@@ -11,7 +11,7 @@ point cloud at Poisson depth 9), with ``SOURCE_DATE_EPOCH`` set; the table print
 into the projects as the shared data's README gives them.
 
 After each table, the levels as the page carries them (:func:`print_levels`): per level its faces, its
-texture's edge (baked or the input's own; "vertex" for per-vertex colour), ``lods/<level>.glb``, its
+texture's edge (baked or the input's own; "none": per-vertex colour or none), ``lods/<level>.glb``, its
 bytes in the page (``html/model.js``: the level's gzip'd GLB) and whether it is lighter than the
 level before it; then the single file over the PLY of the largest level it carries. ``--levels`` prints
 the same for builds kept earlier (``--keep``), e.g. by another version of the code.
@@ -99,7 +99,7 @@ def texture_edge(out: Path, level: str) -> str:
     head = (out / "lods" / f"{level}.ply").read_bytes()[:4096].split(b"end_header")[0].decode("ascii", "replace")
     found = re.search(r"comment TextureFile (\S+)", head)
     if not found:
-        return "vertex"
+        return "none"
     with Image.open(out / "lods" / found.group(1)) as image:
         return str(max(image.size))
 
@@ -133,8 +133,10 @@ def main() -> None:
     args = parser.parse_args()
     if args.levels:
         for folder in args.levels:
-            for out in sorted(folder.glob("*/out")):
-                print_levels(f"{folder} {out.parent.name}", out)
+            for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
+                out = sub / "out" if (sub / "out").is_dir() else sub  # --keep's layout, or one build per folder
+                if (out / "report" / "sizes.json").exists():
+                    print_levels(f"{folder} {sub.name}", out)
         return
     if not SHARED.is_dir():
         sys.exit(f"no shared scans at {SHARED}")
