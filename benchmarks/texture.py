@@ -11,7 +11,7 @@ build does), the level is unwrapped and baked at every size from 128 to 2048 px 
   compared with the level's nearest colour sample (texel centres in 3D, or points spread densely over
   the level's faces with interpolated vertex colour for the ``vertex`` row);
 - ``JPEG``: the texture as the page carries it (quality 85, progressive), and the level's page GLB.
-The ``vertex`` row is the same level with per-vertex colour and no texture.
+The ``vertex`` row is the same level with per-vertex colour and no texture (vertex-coloured sources).
 
 Usage: python benchmarks/texture.py [--scans ankylosaurus,bali_mask] [--ratios 0.25,0.05,0.01] [--data DIR]
 """
@@ -109,7 +109,7 @@ def main() -> None:
         for lod in lods:
             mesh = lod.mesh
             glb = encode_lod(lod, segments, project.html)
-            if mesh.colors is not None:
+            if mesh.colors is not None and source.colors is not None:
                 points, colours = surface_points(mesh, 64 * mesh.n_faces, rng)
                 print(f"{lod.name:6} {mesh.n_faces:7,} {'vertex':>6} {'':>8} {'':>8} "
                       f"{error(ref_points, ref_colours, points, colours):6.1f} {'':>9} {len(glb):9,}")
