@@ -40,7 +40,7 @@ def test_files(built):
     out, result = built
     names = sorted(n for n in result["files"] if n.startswith(("lods/", "report/")))
     assert names == sorted(["lods/full.ply", "lods/d25.ply", "lods/d5.ply", "lods/r5.ply",
-                            "lods/d25.png", "lods/d5.png", "lods/r5.png",
+                            "lods/d5.png", "lods/r5.png",  # d25's vertices hold its colour: no texture
                             "lods/full.glb", "lods/d25.glb", "lods/d5.glb", "lods/r5.glb",
                             "report/deviation.json", "report/deviation.csv", "report/deviation.md",
                             "report/reconstruction.json",
@@ -80,7 +80,9 @@ def test_texture_matches_the_source_colour(built, small_column_cloud):
     from publisher.stages.texture import sample_texture
 
     tree = cKDTree(small_column_cloud.vertices)
-    for name in ("d25", "d5", "r5"):
+    d25 = read(out / "lods" / "d25.ply").mesh  # a fifth of the cloud's points as vertices: vertex colour
+    assert d25.texture is None and d25.colors is not None and d25.n_vertices >= 0.2 * small_column_cloud.n_vertices
+    for name in ("d5", "r5"):
         mesh = read(out / "lods" / f"{name}.ply").mesh
         assert mesh.texture is not None and mesh.texture.size == (512, 512), name
         _, nearest = tree.query(mesh.vertices)
