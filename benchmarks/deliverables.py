@@ -22,8 +22,8 @@ from __future__ import annotations
 import argparse
 import base64
 import json
-import re
 import os
+import re
 import subprocess
 import sys
 import tempfile

@@ -140,7 +140,7 @@ def test_padding_fills_texels_around_charts(full, unwrapped):
     assert (np.ptp(padded[far], axis=0) == 0).all()  # one flat fill colour away from the charts
 
 
-RULE = dict(texels_per_sample=8.0, texels_per_face=(8.0, 256.0), smallest=256, largest=2048)
+RULE = {"texels_per_sample": 8.0, "texels_per_face": (8.0, 256.0), "smallest": 256, "largest": 2048}
 
 
 @pytest.mark.parametrize("samples", [2_000, 35_000, 1_500_000])
