@@ -282,8 +282,9 @@ class TextureSettings(_Section):
     """Bake a texture for each level; default on. Off keeps per-vertex colour: no atlas to compute,
     colour only as fine as the level's vertices."""
     size: Annotated[int, Field(ge=64, le=16384)] = 2048
-    """Texture width and height in pixels (a power of two); default 2048. Larger holds finer colour and
-    costs four times the bytes per doubling."""
+    """The largest baked texture's edge in pixels (a power of two); default 2048. Each level's own size
+    follows its faces and the source's colour below it; a larger cap holds finer colour on big levels
+    and costs four times the bytes per doubling."""
     padding: int = Field(4, ge=0, le=64)
     """Texels each chart is grown by, so seams do not bleed; default 4. More is safer at small mipmap
     levels and wastes texture space."""
