@@ -178,8 +178,16 @@ def _w_chain(rec: ModifierChain, w: PlainWriter) -> None:
         w.raw(write_block(block))
 
 
+CHAIN_TYPES = (0, 1, 2)
+
+
 def _r_chain(r: PlainReader, meta, ctx) -> ModifierChain:
-    name, kind, attrs = r.string("chain name"), r.u32("chain type"), r.u32("chain attributes")
+    name, kind = r.string("chain name"), r.u32("chain type")
+    if kind not in CHAIN_TYPES:
+        # 9.4.2: 0 node, 1 model resource, 2 texture; the reference SDK refuses any other
+        raise DecodeError(r.base + r.pos - 4, f"chain {name!r}", f"modifier chain type {kind} is none of 0 (node), 1 (model"
+                          " resource), 2 (texture)")
+    attrs = r.u32("chain attributes")
     nbounds = (4 if attrs & 0x1 else 0) + (6 if attrs & 0x2 else 0)
     bounds = tuple(float(x) for x in r.f32s(1, nbounds, "bounds")[0]) if nbounds else ()
     r.raw(pad4(r.pos), "chain padding")

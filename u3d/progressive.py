@@ -575,7 +575,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
     error code (NO_ROOM: grow buf and start again) at update k.
 
     Scratch (:meth:`_State.scratch`): lists (9, L) int64 with L past every face, position, colour
-    and texcoord count; marks (4, n) int64 filled with -1; small (7, 4) int64; fsmall (2, 4) float32.
+    and texcoord count; marks (4, n) int64 filled with -1; small (7, 4) int64; fsmall (3, 4) float32 (row 2 stays zero).
     """
     n = dpos.shape[0]
     cap_faces = dface.shape[0]
@@ -586,19 +586,26 @@ def _updates(enc, buf, s, hists, start, end, iq,
     # a new face's colour / texcoord at its split, new and third corners: as wanted (encoding),
     # and as coded for the face before
     cwant, twant, cprev, tprev = small[3, :3], small[4, :3], small[5, :3], small[6, :3]
-    cpred, tpred = fsmall[0], fsmall[1]
+    cpred, tpred, origin = fsmall[0], fsmall[1], fsmall[2, :3]
     nbuf = buf.shape[0]
     for k in range(start, end):
         if (s[3] >> 3) + 64 > nbuf:
             return s, (NO_ROOM if enc else PAST_END), k
-        # 1. split position, static context of the resolution
-        sp = parent[k] if enc else 0
-        s, sp = _code(enc, buf, s, hists, STATIC_FULL + k, sp, 4)
-        if sp < 0 or sp >= k:
-            return s, BAD_SPLIT, k
+        # 1. split position, static context of the resolution; the first position of a mesh
+        # without a base mesh (k = 0, only when decoding) splits off nothing and is predicted
+        # from zero
+        if k > 0:
+            sp = parent[k] if enc else 0
+            s, sp = _code(enc, buf, s, hists, STATIC_FULL + k, sp, 4)
+            if sp < 0 or sp >= k:
+                return s, BAD_SPLIT, k
+            e = head[sp]
+        else:
+            s, sp = _code(enc, buf, s, hists, 0, 0, 4)
+            sp = -1
+            e = -1
         # B: faces at the split position (decreasing); C: their positions but the split
         nb_ = 0
-        e = head[sp]
         while e != -1:
             if nb_ == bset.shape[0]:
                 return s, TOO_MANY_FACES, k
@@ -623,7 +630,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
             if enc:
                 scol[0] = sp
                 nsc = 1 if nb_ > 0 else 0
-            else:
+            elif sp >= 0:
                 nsc = _attr_set(scol, sp, head, pool_val, pool_next, dface, dfc)
                 if nsc < 0:
                     return s, TOO_MANY_FACES, k
@@ -668,7 +675,7 @@ def _updates(enc, buf, s, hists, start, end, iq,
             if enc and wptr[sp + 1] - wptr[sp] == 1:  # every corner at sp shows a wedge of sp: its one
                 tsp[0] = wptr[sp]
                 ntsp = 1 if nb_ > 0 else 0
-            else:
+            elif sp >= 0:
                 ntsp = _attr_set(tsp, sp, head, pool_val, pool_next, dface, dft)
                 if ntsp < 0:
                     return s, TOO_MANY_FACES, k
@@ -1033,7 +1040,8 @@ def _updates(enc, buf, s, hists, start, end, iq,
                 mags[a] = np.int64(q)
                 if d < 0 and mags[a] > 0:
                     signs |= 1 << a
-        s, ok = _difference(enc, buf, s, hists, CTX_POS_SIGNS, CTX_POS_X, signs, mags, 3, iq, dpos[sp], dpos[k])
+        s, ok = _difference(enc, buf, s, hists, CTX_POS_SIGNS, CTX_POS_X, signs, mags, 3, iq,
+                            dpos[sp] if sp >= 0 else origin, dpos[k])
         if not ok:
             return s, BAD_VALUE, k
     return s, OK, end
@@ -1154,7 +1162,7 @@ class _State:
         self._lists = np.empty((9, width), np.int64)
         self._marks = np.empty((4, n), np.int64)
         self._small = np.zeros((7, 4), np.int64)
-        self._fsmall = np.zeros((2, 4), np.float32)
+        self._fsmall = np.zeros((3, 4), np.float32)
 
     def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The scratch arrays of one _updates call (its last four arguments), marks reset to -1."""

@@ -40,7 +40,7 @@ class DecodedMesh:
     positions (n, 3) float32; faces (m, 3) int64 position indices; the ``base`` record holds
     every array of the mesh (see :class:`u3d.records.BaseMesh`): as stored for a base mesh, or
     rebuilt from the base mesh and the progressive continuations (``progressive``, in file order;
-``stored_base`` is the base mesh block itself). Vertices and faces of a progressive mesh
+``stored_base`` is the base mesh block itself, None when the file has none). Vertices and faces of a progressive mesh
     come in decoder order (base, then one vertex and its new faces per update).
     """
 
@@ -167,6 +167,16 @@ def _walk(records):
             yield from _walk(rec.blocks)
 
 
+def _empty_base(decl: MeshDeclaration) -> BaseMesh:
+    """The base mesh of a mesh whose progressive blocks start at resolution 0 (none stored)."""
+    layers = len(decl.shadings[0].texcoord_dims) if decl.shadings else 0
+    excluded = bool(decl.attributes & MeshAttr.EXCLUDE_NORMALS)
+    return BaseMesh(decl.name, decl.chain_index, np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32),
+                    np.zeros((0, 4), np.float32), np.zeros((0, 4), np.float32), np.zeros((0, 4), np.float32),
+                    np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 0 if excluded else 3), np.int64),
+                    np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, layers, 3), np.int64))
+
+
 def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -> BaseMesh:
     """The mesh at the resolution its progressive blocks reach, as one BaseMesh record."""
     sh = decl.shadings
@@ -239,6 +249,10 @@ def decode(data: bytes) -> DecodedFile:
         if name in nodes:
             n = nodes[name]
             nodes[name] = DecodedNode(n.kind, n.name, n.parents, n.resource, n.visibility, sh, n.metadata)
+    stored = set(bases)
+    for name in updates:
+        if name in declarations and name not in bases:  # MeshLab and IDTF write no base mesh
+            bases[name] = _empty_base(declarations[name])
     meshes = {}
     for name, base in bases.items():
         if name not in declarations:
@@ -246,7 +260,7 @@ def decode(data: bytes) -> DecodedFile:
         if name in updates:
             ups = updates[name]
             full = _rebuild(declarations[name], base, ups, offsets.get(id(ups[0]), 0))
-            meshes[name] = DecodedMesh(declarations[name], full, tuple(ups), base)
+            meshes[name] = DecodedMesh(declarations[name], full, tuple(ups), base if name in stored else None)
         else:
             meshes[name] = DecodedMesh(declarations[name], base, (), base)
     textures = {
