@@ -188,7 +188,7 @@ def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -
                           "normals, several shadings, specular colours or texture layers other than one 2-D "
                           "layer in progressive updates are not read here")
     try:
-        positions, faces, _, colors, color_faces, tex, tex_faces = prog.decode_updates(
+        got = prog.decode_updates(
             decl.position_count, decl.face_count, decl.position_iq, base.positions, base.corner_positions,
             [(b.start_resolution, b.end_resolution, b.updates) for b in blocks], n_colors=decl.diffuse_count,
             color_step=decl.diffuse_iq, base_colors=base.diffuse if coloured else None,
@@ -197,13 +197,13 @@ def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -
             base_tex_faces=base.corner_texcoords[:, 0, :] if textured else None)
     except ValueError as e:
         raise DecodeError(offset, f"progressive mesh {base.name!r}", str(e)) from None
-    m = len(faces)
+    m = len(got.faces)
     absent = np.full((m, 3), -1, np.int64)
-    return BaseMesh(base.name, base.chain_index, positions, base.normals,
-                    colors if coloured else base.diffuse, base.specular, tex if textured else base.texcoords,
-                    np.zeros(m, np.int64), faces, np.zeros((m, 0), np.int64), color_faces if coloured else absent,
-                    absent, tex_faces.reshape(m, 1, 3) if textured else np.zeros((m, 0, 3), np.int64),
-                    base.metadata)
+    return BaseMesh(base.name, base.chain_index, got.positions, base.normals,
+                    got.colors if coloured else base.diffuse, base.specular, got.texcoords if textured else base.texcoords,
+                    np.zeros(m, np.int64), got.faces, np.zeros((m, 0), np.int64),
+                    got.color_faces if coloured else absent, absent,
+                    got.tex_faces.reshape(m, 1, 3) if textured else np.zeros((m, 0, 3), np.int64), base.metadata)
 
 
 def decode(data: bytes) -> DecodedFile:

@@ -11,6 +11,7 @@ from u3d import progressive as prog
 from u3d.bitstream import BitReader
 from u3d.blocks import read_blocks
 from u3d.records import BaseMesh, MeshDeclaration, ModifierChain, ProgressiveMesh
+from u3d.wedges import number_wedges
 from u3d_scenes import grid_mesh, jpeg_bytes
 
 STEP = 0.125  # a power of two: positions on its grid are decoded exactly
@@ -77,8 +78,9 @@ def test_positions_within_half_a_step(mesh, step):
     rng = np.random.default_rng(len(mesh.faces))
     positions = (np.asarray(mesh.positions, np.float64) + rng.uniform(-1, 1, (mesh.n_positions, 3))).astype(np.float32)
     enc = prog.encode_updates(positions, mesh.faces, step)
-    got, faces, r, *_ = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
-                                        [(len(enc.base_positions), len(positions), enc.updates)])
+    dec = prog.decode_updates(len(positions), mesh.n_faces, step, enc.base_positions, enc.base_faces,
+                              [(len(enc.base_positions), len(positions), enc.updates)])
+    got, faces, r = dec.positions, dec.faces, dec.resolution
     assert r == len(positions) and np.array_equal(got, enc.positions) and np.array_equal(faces, enc.faces)
     tolerance = np.float32(step) / 2 + 4 * np.spacing(np.abs(positions).max() + 2 * step, dtype=np.float32)
     assert np.abs(got - positions[enc.order]).max() <= tolerance
@@ -337,7 +339,7 @@ def test_wedges_are_numbered_as_unique_rows_of_vertex_and_uv_bits(n_uvs):
     vertex = rng.integers(0, 50, 3000)
     vertex[:600] = 7  # one vertex with many corners (a fan)
     uv_bits = rng.integers(0, n_uvs, (3000, 2)).astype(np.uint32) * np.uint32(0x10001)
-    corner_wedge, wvert, first, wptr = prog._wedges(vertex, uv_bits[:, 0].copy(), uv_bits[:, 1].copy(), 60)
+    corner_wedge, wvert, first, wptr = number_wedges(vertex, uv_bits[:, 0].copy(), uv_bits[:, 1].copy(), 60)
     rows, inverse = np.unique(np.c_[vertex, uv_bits.astype(np.int64)], axis=0, return_inverse=True)
     assert np.array_equal(corner_wedge, inverse.ravel()) and np.array_equal(wvert, rows[:, 0])
     assert np.array_equal(np.c_[vertex, uv_bits][first], rows)
