@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+## numba's compiled u3d kernels survive here (u3d/cache.py: one folder per version of the u3d sources).
+export NUMBA_CACHE_DIR ?= $(HOME)/.cache/heritage-publisher/numba
 
 .PHONY: demo test setup system-deps benchmarks clean
 
@@ -23,6 +25,7 @@ $(BUNDLE): package.json package-lock.json templates/html/build.mjs templates/htm
 	npm run --silent build
 
 setup: $(STAMP) $(BUNDLE)
+	$(BIN)/python -m u3d warm --quiet
 
 ## The demo: set up, then build the bundled sample column into demo-out/.
 demo: setup

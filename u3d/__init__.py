@@ -8,7 +8,14 @@ position_step=...))`` writes meshes without normals (colours and UVs allowed) as
     >>> data = u3d.encode(scene)            # bytes of a .u3d file
     >>> data = u3d.encode(scene, progressive=u3d.Progressive(position_step=1e-4))
     >>> f = u3d.decode(data)                # blocks, nodes, meshes, shaders, materials, textures
+
+The compiled kernels are cached per version of the sources (:mod:`u3d.cache`); ``python -m u3d
+warm`` compiles them all ahead of the first encode.
 """
+
+from . import cache
+
+cache.install()  # before any kernel module: numba then keeps u3d's kernels per version of its sources
 
 from .errors import DecodeError, SceneError, U3DError
 from .progressive import Progressive

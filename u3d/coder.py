@@ -17,8 +17,8 @@ Histograms are int32 arrays of ``HIST_SIZE``: counts of symbols 0..0xFFFF, then 
 one past the highest symbol ever counted. Counts are halved (the escape then gains 1) when the
 total reaches ``RESCALE_AT`` before a symbol is added, as in the reference implementation.
 
-These kernels are inlined into the face and update kernels of other modules, whose numba cache
-does not notice an edit here: delete ``u3d/__pycache__/*.nbi`` and ``*.nbc`` after one.
+These kernels are inlined into the face and update kernels of other modules; the kernel cache is
+keyed on every u3d source (:mod:`u3d.cache`), so an edit here recompiles those too.
 """
 
 from __future__ import annotations

@@ -57,7 +57,7 @@ def meshlab(tmp_path_factory):
     made = subprocess.run(["localedef", "-i", "en_US", "-f", "UTF-8", str(loc / "en_US.UTF-8")],
                           capture_output=True)
     if not (loc / "en_US.UTF-8").exists():
-        pytest.skip(f"localedef could not make the en_US.UTF-8 locale pymeshlab needs: {made.stderr[-200:]!r}")
+        pytest.skip(f"localedef could not make the en_US.UTF-8 locale pymeshlab needs: {made.stderr[-99:]!r}")
     env = dict(os.environ, LOCPATH=str(loc), LANG="en_US.UTF-8", LC_ALL="en_US.UTF-8")
 
     def save(name: str, positions: np.ndarray, faces: np.ndarray, colors: np.ndarray | None = None):
@@ -88,7 +88,7 @@ def _match(decoded: u3d.DecodedMesh, source: dict) -> np.ndarray:
     dist = np.abs(got[:, None, :] - stored[None, :, :]).max(axis=2)
     which = dist.argmin(axis=1)
     half = decoded.declaration.position_iq / 2
-    assert dist[np.arange(len(got)), which].max() <= half * 1.001 + 1e-6, "a position is off by more than half a step"
+    assert dist[np.arange(len(got)), which].max() <= half * 1.001 + 1e-6, "a position is off by > step / 2"
     assert len(np.unique(which)) == len(p)
     return which
 
@@ -152,4 +152,5 @@ def test_dump_refuses_an_unknown_modifier_chain_type(meshlab, tmp_path):
     bad.write_bytes(bytes(data))
     run = _dump(bad)
     assert run.returncode == 2
-    assert run.stderr.count("\n") == 1 and "modifier chain type 7" in run.stderr and f"at byte {at}" in run.stderr
+    assert run.stderr.count("\n") == 1 and "modifier chain type 7" in run.stderr
+    assert f"at byte {at}" in run.stderr
