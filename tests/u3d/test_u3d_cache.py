@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import shutil
 
+import numba
+import pytest
+
 from u3d import cache, coder, faces, updates
 
 
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="NUMBA_DISABLE_JIT: no kernels to cache")
 def test_every_kernel_is_cached_in_the_folder_of_these_sources():
     folder = str(cache.cache_dir())
     assert folder.endswith("u3d-" + cache.sources_hash())
