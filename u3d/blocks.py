@@ -12,9 +12,26 @@ from . import meshblocks
 from .errors import DecodeError
 from .plain import PlainReader, PlainWriter, pad4
 from .records import (
-    BaseMesh, BlockType, FileHeader, GroupNode, ImageFormat, LitTextureShader, MaterialBlock,
-    MeshDeclaration, MetaEntry, ModelNode, ModifierChain, Parent, Profile, Record, ShadingModifier,
-    TextureContinuation, TextureDeclaration, TextureLayer, UnknownBlock, ProgressiveMesh,
+    BaseMesh,
+    BlockType,
+    FileHeader,
+    GroupNode,
+    ImageFormat,
+    LitTextureShader,
+    MaterialBlock,
+    MeshDeclaration,
+    MetaEntry,
+    ModelNode,
+    ModifierChain,
+    Parent,
+    Profile,
+    ProgressiveMesh,
+    Record,
+    ShadingModifier,
+    TextureContinuation,
+    TextureDeclaration,
+    TextureLayer,
+    UnknownBlock,
 )
 
 __all__ = ["frame", "write_block", "read_blocks", "BLOCK_HEADER", "META_BINARY"]
@@ -185,8 +202,8 @@ def _r_chain(r: PlainReader, meta, ctx) -> ModifierChain:
     name, kind = r.string("chain name"), r.u32("chain type")
     if kind not in CHAIN_TYPES:
         # 9.4.2: 0 node, 1 model resource, 2 texture; the reference SDK refuses any other
-        raise DecodeError(r.base + r.pos - 4, f"chain {name!r}", f"modifier chain type {kind} is none of 0 (node), 1 (model"
-                          " resource), 2 (texture)")
+        raise DecodeError(r.base + r.pos - 4, f"chain {name!r}",
+                          f"modifier chain type {kind} is none of 0 (node), 1 (model resource), 2 (texture)")
     attrs = r.u32("chain attributes")
     nbounds = (4 if attrs & 0x1 else 0) + (6 if attrs & 0x2 else 0)
     bounds = tuple(float(x) for x in r.f32s(1, nbounds, "bounds")[0]) if nbounds else ()
@@ -231,7 +248,8 @@ def _r_shader(r: PlainReader, meta, ctx) -> LitTextureShader:
     layers = []
     for i in range(bin(channels).count("1")):
         tex = r.string(f"layer {i} texture name")
-        intensity, bf, bs, bc, mode = r.f32("intensity"), r.u8("blend function"), r.u8("blend source"), r.f32("blend constant"), r.u8("texture mode")
+        intensity, bf, bs = r.f32("intensity"), r.u8("blend function"), r.u8("blend source")
+        bc, mode = r.f32("blend constant"), r.u8("texture mode")
         m1 = tuple(float(x) for x in r.f32s(1, 16, "texture transform")[0])
         m2 = tuple(float(x) for x in r.f32s(1, 16, "wrap transform")[0])
         layers.append(TextureLayer(tex, intensity, bf, bs, bc, mode, m1, m2, r.u8("texture repeat")))
@@ -251,7 +269,8 @@ def _w_material(rec: MaterialBlock, w: PlainWriter) -> None:
 
 def _r_material(r: PlainReader, meta, ctx) -> MaterialBlock:
     name, attrs = r.string("material name"), r.u32("material attributes")
-    colours = [tuple(float(x) for x in r.f32s(1, 3, what)[0]) for what in ("ambient", "diffuse", "specular", "emissive")]
+    colours = [tuple(float(x) for x in r.f32s(1, 3, what)[0])
+               for what in ("ambient", "diffuse", "specular", "emissive")]
     return MaterialBlock(name, attrs, *colours, r.f32("reflectivity"), r.f32("opacity"), meta)
 
 
@@ -361,7 +380,8 @@ def _read_sequence(data: bytes, pos: int, base: int, count: int | None, ctx: dic
         if meta_start + msize > len(data):
             raise DecodeError(offset, where, f"block {block_type:#010x} of {size} + {msize} bytes runs past the end")
         label = f"{where} block {block_type:#010x}"
-        meta = _read_metadata(PlainReader(data[meta_start : meta_start + msize], base + meta_start, label + " metadata"))
+        meta = _read_metadata(PlainReader(data[meta_start : meta_start + msize], base + meta_start,
+                                          label + " metadata"))
         body = data[start : start + size]
         reader = _READERS.get(block_type)
         if reader is None:

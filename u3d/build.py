@@ -12,7 +12,7 @@ Layout choices made here, all within the standard:
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -20,10 +20,27 @@ from . import progressive as prog
 from .errors import SceneError
 from .image import sniff
 from .records import (
-    BaseMesh, ChainType, GroupNode, ImageFormat, LitTextureShader, MaterialBlock, MeshAttr,
-    MeshDeclaration, MetaEntry, ModelNode, ModifierChain, Parent, ProgressiveMesh, Record, ShaderAttr,
+    BaseMesh,
+    ChainType,
+    GroupNode,
+    ImageFormat,
+    LitTextureShader,
+    MaterialBlock,
+    MeshAttr,
+    MeshDeclaration,
+    MetaEntry,
+    ModelNode,
+    ModifierChain,
+    Parent,
+    ProgressiveMesh,
+    Record,
+    ShaderAttr,
     ShadingAttr,
-    ShadingDescription, ShadingModifier, TextureContinuation, TextureDeclaration, TextureLayer,
+    ShadingDescription,
+    ShadingModifier,
+    TextureContinuation,
+    TextureDeclaration,
+    TextureLayer,
 )
 from .scene import Model, Scene, Shader
 from .validate import node_order
@@ -144,7 +161,8 @@ def progressive_mesh_records(model: Model, step: float, uv_step: float = prog.UV
 
 
 def _shader_record(shader: Shader) -> LitTextureShader:
-    attributes = (ShaderAttr.LIGHTING if shader.lighting else 0) | (ShaderAttr.VERTEX_COLOR if shader.vertex_colors else 0)
+    attributes = ((ShaderAttr.LIGHTING if shader.lighting else 0)
+                  | (ShaderAttr.VERTEX_COLOR if shader.vertex_colors else 0))
     layers = (TextureLayer(shader.texture),) if shader.texture is not None else ()
     return LitTextureShader(
         name=shader.name, attributes=attributes, alpha_test_reference=0.0,
@@ -153,7 +171,7 @@ def _shader_record(shader: Shader) -> LitTextureShader:
     )
 
 
-def _mesh_blocks(model: Model, progressive: "prog.Progressive | None") -> tuple[MeshDeclaration, list[Record]]:
+def _mesh_blocks(model: Model, progressive: prog.Progressive | None) -> tuple[MeshDeclaration, list[Record]]:
     """A model's mesh declaration and its continuation blocks (base mesh, then any updates)."""
     if progressive is not None and writes_progressively(model):
         declaration, base, updates = progressive_mesh_records(model, progressive.position_step, progressive.uv_step)
@@ -162,7 +180,7 @@ def _mesh_blocks(model: Model, progressive: "prog.Progressive | None") -> tuple[
     return declaration, [base]
 
 
-def declarations_and_continuations(scene: Scene, progressive: "prog.Progressive | None" = None,
+def declarations_and_continuations(scene: Scene, progressive: prog.Progressive | None = None,
                                    map_: Callable = map) -> tuple[list[Record], list[Record]]:
     """The declaration blocks (without the file header) and the continuation blocks, in order.
 

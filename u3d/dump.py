@@ -6,8 +6,8 @@ progressive continuation, a file without a header) ends the listing with its Dec
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import fields, is_dataclass
-from typing import Iterator
 
 import numpy as np
 

@@ -167,7 +167,7 @@ def split_compact(mesh: Mesh, limit: int = 0x3FFE, *, reorder: bool = True) -> l
     pieces = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         used, local = first_use(faces[a:b], n)
-        pick = lambda arr: None if arr is None else np.asarray(arr)[used]  # noqa: E731
-        pieces.append(Mesh(pick(mesh.positions), local, pick(mesh.normals), pick(mesh.colors),
+        normals, colors = (None if arr is None else np.asarray(arr)[used] for arr in (mesh.normals, mesh.colors))
+        pieces.append(Mesh(np.asarray(mesh.positions)[used], local, normals, colors,
                            None if uvs is None else uvs[a:b]))
     return pieces

@@ -106,7 +106,8 @@ class PlainReader:
     def f32s(self, count: int, width: int, what: str) -> np.ndarray:
         """(count, width) float32."""
         p = self._take(4 * count * width, what)
-        return np.frombuffer(self.data, dtype="<f4", count=count * width, offset=p).reshape(count, width).astype(np.float32)
+        values = np.frombuffer(self.data, dtype="<f4", count=count * width, offset=p)
+        return values.reshape(count, width).astype(np.float32)
 
     def string(self, what: str = "String") -> str:
         n = self.u16(what)

@@ -11,13 +11,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import progressive as prog
 from .blocks import read_blocks
 from .errors import DecodeError
 from .image import sniff
-from . import progressive as prog
 from .records import (
-    BaseMesh, FileHeader, GroupNode, LitTextureShader, MaterialBlock, MeshAttr, MeshDeclaration, ModelNode,
-    ModifierChain, ProgressiveMesh, Record, ShadingAttr, ShadingModifier, TextureContinuation,
+    BaseMesh,
+    FileHeader,
+    GroupNode,
+    LitTextureShader,
+    MaterialBlock,
+    MeshAttr,
+    MeshDeclaration,
+    ModelNode,
+    ModifierChain,
+    ProgressiveMesh,
+    ShadingAttr,
+    ShadingModifier,
+    TextureContinuation,
     TextureDeclaration,
 )
 
@@ -200,7 +211,8 @@ def _rebuild(decl: MeshDeclaration, base: BaseMesh, blocks: list, offset: int) -
     m = len(got.faces)
     absent = np.full((m, 3), -1, np.int64)
     return BaseMesh(base.name, base.chain_index, got.positions, base.normals,
-                    got.colors if coloured else base.diffuse, base.specular, got.texcoords if textured else base.texcoords,
+                    got.colors if coloured else base.diffuse, base.specular,
+                    got.texcoords if textured else base.texcoords,
                     np.zeros(m, np.int64), got.faces, np.zeros((m, 0), np.int64),
                     got.color_faces if coloured else absent, absent,
                     got.tex_faces.reshape(m, 1, 3) if textured else np.zeros((m, 0, 3), np.int64), base.metadata)

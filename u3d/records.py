@@ -8,7 +8,6 @@ as floats); :mod:`u3d.blocks` turns them into bytes and back, :mod:`u3d.build` m
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 
@@ -80,7 +79,7 @@ class MetaEntry:
     """A key/value pair (9.2.6): attributes bit 0x1 means ``value`` is bytes, else a str."""
 
     key: str
-    value: Union[str, bytes]
+    value: str | bytes
     attributes: int = 0
 
 
@@ -144,7 +143,7 @@ class ModifierChain:
     name: str
     chain_type: int
     attributes: int
-    blocks: tuple["Record", ...]
+    blocks: tuple[Record, ...]
     bounds: tuple[float, ...] = ()
     metadata: tuple[MetaEntry, ...] = ()
 
@@ -326,8 +325,8 @@ class UnknownBlock:
     metadata: tuple[MetaEntry, ...] = ()
 
 
-Record = Union[
-    FileHeader, GroupNode, ModelNode, ShadingModifier, ModifierChain, MeshDeclaration, BaseMesh,
-    LitTextureShader, MaterialBlock, TextureDeclaration, TextureContinuation, UnknownBlock,
-    ProgressiveMesh,
-]
+Record = (
+    FileHeader | GroupNode | ModelNode | ShadingModifier | ModifierChain | MeshDeclaration | BaseMesh
+    | LitTextureShader | MaterialBlock | TextureDeclaration | TextureContinuation | UnknownBlock
+    | ProgressiveMesh
+)

@@ -11,8 +11,8 @@ node's ``metadata``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping, Union
 
 import numpy as np
 
@@ -127,7 +127,7 @@ class Texture:
     data: bytes = field(repr=False)
 
 
-Node = Union[Group, Model]
+Node = Group | Model
 
 
 @dataclass(frozen=True, eq=False)

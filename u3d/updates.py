@@ -30,10 +30,36 @@ import numpy as np
 
 from .coder import STATIC_FULL, get_compressed, put_compressed
 from .contexts import (
-    CHANGE, COLOUR, CTX_LOCAL_THIRD, CTX_NEW_FACES, CTX_NEW_SPECULAR, CTX_ORIENTATION, CTX_POS_SIGNS, CTX_POS_X,
-    CTX_SHADING, CTX_STAY_MOVE, CTX_THIRD_TYPE, DUPLICATE_BIT, GLOBAL, INDEX_GLOBAL, INDEX_LOCAL, INDEX_NEW, KEEP,
-    LEFT, LOCAL, MEMORY_ORDER, MOVE, PREDICT_MOVE, PREDICT_MOVE2, PREDICT_NONE, PREDICT_STAY, PREDICT_STAY2, RIGHT,
-    SLOT, STAY, TEXCOORD,
+    CHANGE,
+    COLOUR,
+    CTX_LOCAL_THIRD,
+    CTX_NEW_FACES,
+    CTX_NEW_SPECULAR,
+    CTX_ORIENTATION,
+    CTX_POS_SIGNS,
+    CTX_POS_X,
+    CTX_SHADING,
+    CTX_STAY_MOVE,
+    CTX_THIRD_TYPE,
+    DUPLICATE_BIT,
+    GLOBAL,
+    INDEX_GLOBAL,
+    INDEX_LOCAL,
+    INDEX_NEW,
+    KEEP,
+    LEFT,
+    LOCAL,
+    MEMORY_ORDER,
+    MOVE,
+    PREDICT_MOVE,
+    PREDICT_MOVE2,
+    PREDICT_NONE,
+    PREDICT_STAY,
+    PREDICT_STAY2,
+    RIGHT,
+    SLOT,
+    STAY,
+    TEXCOORD,
 )
 from .wedges import shown_wedge_inline
 
@@ -87,7 +113,8 @@ _kernel = numba.njit(cache=True, nogil=True, _nrt=False)
 _step = numba.njit(cache=True, nogil=True, _nrt=False, inline="always")
 
 
-@numba.njit("Tuple((UniTuple(int64, 4), int64))(boolean, uint8[::1], UniTuple(int64, 4), int32[:, ::1], int64, int64, int64)",
+@numba.njit("Tuple((UniTuple(int64, 4), int64))"
+            "(boolean, uint8[::1], UniTuple(int64, 4), int32[:, ::1], int64, int64, int64)",
             cache=True, nogil=True, _nrt=False)
 def _code(enc, buf, s, hists, context, value, nbytes):  # pragma: no cover - compiled
     """Write value (enc) or read one; returns (state, value), value -1 when corrupt."""

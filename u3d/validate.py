@@ -6,7 +6,7 @@ without being read.
 
 from __future__ import annotations
 
-from typing import Iterable, Mapping
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 
@@ -133,7 +133,7 @@ def validate_scene(scene: Scene) -> None:
             check_name(node.name, "parent", node.parent)
         _check_array(node.name, "transform", node.transform, (4, 4), "fiu", finite=True)
         _check_metadata(node.name, node.metadata)
-    for kind, items in (("shader", scene.shaders), ("material", scene.materials), ("texture", scene.textures)):
+    for items in (scene.shaders, scene.materials, scene.textures):
         for item in items:
             check_name(item.name, "name", item.name)
     _unique("node", (n.name for n in scene.nodes))
@@ -164,6 +164,7 @@ def validate_scene(scene: Scene) -> None:
         _check_mesh(model)
         shader = shaders[model.shader]
         if shader.vertex_colors and model.mesh.colors is None:
-            raise SceneError(model.name, "mesh.colors", f"shader {shader.name!r} uses vertex colours; the mesh has none")
+            raise SceneError(model.name, "mesh.colors",
+                             f"shader {shader.name!r} uses vertex colours; the mesh has none")
         if shader.texture is not None and model.mesh.uvs is None:
             raise SceneError(model.name, "mesh.uvs", f"shader {shader.name!r} is textured; the mesh has no UVs")

@@ -9,7 +9,7 @@ On a warm cache every step only loads it.
 from __future__ import annotations
 
 import time
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 

@@ -48,7 +48,8 @@ def encode(scene: Scene, *, no_compression: bool = False, units_scale: float | N
         profile |= Profile.DEFINED_UNITS
     if progressive is not None:
         if not isinstance(progressive, Progressive):
-            raise SceneError("<file>", "progressive", f"must be a u3d.Progressive or None, not {type(progressive).__name__}")
+            raise SceneError("<file>", "progressive",
+                             f"must be a u3d.Progressive or None, not {type(progressive).__name__}")
         step = progressive.position_step
         if not (isinstance(step, (int, float)) and not isinstance(step, bool) and math.isfinite(step) and step > 0):
             raise SceneError("<file>", "progressive.position_step", f"must be a positive finite number, not {step!r}")

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from u3d_scenes import segmented_scene
 
 import u3d
-from u3d_scenes import segmented_scene
 
 
 @pytest.fixture

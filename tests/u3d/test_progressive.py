@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from u3d_scenes import grid_mesh, jpeg_bytes
 
 import u3d
 from u3d import progressive as prog
@@ -12,7 +14,6 @@ from u3d.bitstream import BitReader
 from u3d.blocks import read_blocks
 from u3d.records import BaseMesh, MeshDeclaration, ModifierChain, ProgressiveMesh
 from u3d.wedges import number_wedges
-from u3d_scenes import grid_mesh, jpeg_bytes
 
 STEP = 0.125  # a power of two: positions on its grid are decoded exactly
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from u3d_scenes import grid_mesh
 
 import u3d
 from u3d import layout
 from u3d.pieces import morton_face_order, split_compact
-from u3d_scenes import grid_mesh
 
 
 def test_snap_positions_to_a_power_of_two_grid_is_exact_in_f32():

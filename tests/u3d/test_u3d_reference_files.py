@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from u3d_scenes import grid_mesh
 
 import u3d
 from u3d.blocks import read_blocks
 from u3d.records import ProgressiveMesh
-from u3d_scenes import grid_mesh
 
 SCENES = Path(os.environ.get("U3D_REFERENCE_SCENES", "/nonexistent"))
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"

@@ -6,17 +6,31 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from u3d_scenes import grid_mesh, segmented_scene
 
 import u3d
 from u3d.blocks import read_blocks, write_block
 from u3d.records import (
-    BaseMesh, FileHeader, GroupNode, ImageFormat, LitTextureShader, MaterialBlock, MeshDeclaration,
-    MetaEntry, ModelNode, ModifierChain, Parent, ShadingDescription, ShadingModifier,
-    TextureContinuation, TextureDeclaration, TextureLayer, UnknownBlock,
+    BaseMesh,
+    FileHeader,
+    GroupNode,
+    ImageFormat,
+    LitTextureShader,
+    MaterialBlock,
+    MeshDeclaration,
+    MetaEntry,
+    ModelNode,
+    ModifierChain,
+    Parent,
+    ShadingDescription,
+    ShadingModifier,
+    TextureContinuation,
+    TextureDeclaration,
+    TextureLayer,
+    UnknownBlock,
 )
-
-from u3d_scenes import grid_mesh, segmented_scene
 
 T = tuple(float(x) for x in range(16))
 META = (MetaEntry("name", "Kopf – ü"), MetaEntry("blob", b"\x00\x01\xff", 1), MetaEntry("hidden", "h", 2))

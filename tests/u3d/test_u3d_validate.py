@@ -6,9 +6,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from u3d_scenes import grid_mesh, jpeg_bytes, png_bytes, segmented_scene
 
 import u3d
-from u3d_scenes import grid_mesh, jpeg_bytes, png_bytes, segmented_scene
 
 
 def _with_model(**changes) -> u3d.Scene:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 
 import numpy as np
+
 import u3d
 
 
