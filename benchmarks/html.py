@@ -43,9 +43,9 @@ sys.path.insert(0, str(REPO))
 
 from publisher.builders.html import build_html  # noqa: E402
 from publisher.builders.html.geometry import _wedges  # noqa: E402
-from publisher.gltf_container import glb_chunks  # noqa: E402
 from publisher.builders.html.models import choose_lods, encode_lod  # noqa: E402
 from publisher.config import project_from_dict  # noqa: E402
+from publisher.gltf_container import glb_chunks  # noqa: E402
 from publisher.ingest import read_scan, write_ply  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
 from publisher.publication import Publication, default_segments  # noqa: E402

@@ -40,7 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 sys.path.insert(0, str(ROOT))
 
-from publisher.builders.pdf import build_pdf, prepare_document  # noqa: E402
+import u3d  # noqa: E402
+from publisher.builders.pdf import build_pdf  # noqa: E402
 from publisher.builders.pdf.finish import finish_pdf  # noqa: E402
 from publisher.builders.pdf.latex import tex_program  # noqa: E402
 from publisher.builders.pdf.model3d import build_model3d  # noqa: E402
@@ -53,9 +54,8 @@ from publisher.publication import Publication  # noqa: E402
 from publisher.report import DeviationRow  # noqa: E402
 from publisher.views import standard_views  # noqa: E402
 from u3d.build import mesh_records  # noqa: E402
-from u3d.records import BaseMesh, ProgressiveMesh  # noqa: E402
 from u3d.meshblocks import write_base_mesh  # noqa: E402
-import u3d  # noqa: E402
+from u3d.records import BaseMesh, ProgressiveMesh  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 SCANS = [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply", "z"),

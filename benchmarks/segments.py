@@ -18,8 +18,10 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
 DATA = REPO.parent / "shared" / "data"
 
-from publisher.config import (AutoSegmentationSettings as AutoSegmentation, LodLevel, LodSettings as Lods,  # noqa: E402
-                              ReconstructionSettings as Reconstruction, project_from_dict)
+from publisher.config import AutoSegmentationSettings as AutoSegmentation  # noqa: E402
+from publisher.config import LodLevel, project_from_dict
+from publisher.config import LodSettings as Lods
+from publisher.config import ReconstructionSettings as Reconstruction
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.segmentation.assign import segment_model  # noqa: E402
 from publisher.segmentation.borders import border_vertices  # noqa: E402

@@ -46,8 +46,8 @@ sys.path[0] = str(ROOT)  # not benchmarks/: its html.py and u3d.py would shadow 
 
 import u3d  # noqa: E402
 from u3d import layout  # noqa: E402
-from u3d.pieces import split_compact  # noqa: E402
 from u3d.blocks import read_blocks  # noqa: E402
+from u3d.pieces import split_compact  # noqa: E402
 from u3d.records import MeshDeclaration, ModifierChain  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"

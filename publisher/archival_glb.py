@@ -16,8 +16,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gltf_container import (ARRAY_BUFFER, ASSET, ELEMENT_ARRAY_BUFFER, FLOAT, TRIANGLES, UNSIGNED_BYTE,
-                             UNSIGNED_INT, pack_glb, pad, texture_entries)
+from .gltf_container import (
+    ARRAY_BUFFER,
+    ASSET,
+    ELEMENT_ARRAY_BUFFER,
+    FLOAT,
+    TRIANGLES,
+    UNSIGNED_BYTE,
+    UNSIGNED_INT,
+    pack_glb,
+    pad,
+    texture_entries,
+)
 from .model import Lod, Segment
 
 __all__ = ["encode_archival_glb"]

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import hashlib
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from .builders.built import Built
 from .config import ObjectMetadata

@@ -24,12 +24,12 @@ import hashlib
 import json
 import os
 import time
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Iterable, Mapping
 
 from . import __version__
-from .config import Project
 from .builders.built import Built
+from .config import Project
 from .errors import InputError
 
 __all__ = ["NAME", "MAKES", "MANIFEST", "MANIFEST_VERSION", "source_date_epoch", "build_time", "file_entry",

@@ -11,9 +11,10 @@ georeferenced scans (values in the millions) keep sub-millimetre precision when 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -140,7 +141,7 @@ class Mesh:
         tri = self.vertices[self.faces]
         return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
 
-    def with_(self, **changes: Any) -> "Mesh":
+    def with_(self, **changes: Any) -> Mesh:
         """A copy with some fields replaced (arrays are shared, never copied)."""
         return dataclasses.replace(self, **changes)
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 import resource
 import sys
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Callable, Iterator
 
 __all__ = ["StageTiming", "Display", "TerminalDisplay", "peak_rss_bytes"]
 

@@ -13,9 +13,9 @@ import platform
 import re
 import shutil
 import subprocess
+from collections.abc import Iterable
 from functools import lru_cache
 from importlib.metadata import PackageNotFoundError, version
-from typing import Iterable
 
 from . import __version__
 

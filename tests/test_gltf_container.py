@@ -10,8 +10,16 @@ import numpy as np
 import pytest
 
 from publisher.builders.html.glb_read import read_glb
-from publisher.gltf_container import (ACCESSOR_WIDTHS, COMPONENT_DTYPES, GlbError, glb_chunks, pack_glb, pad,
-                                      texture_entries, unpack_glb)
+from publisher.gltf_container import (
+    ACCESSOR_WIDTHS,
+    COMPONENT_DTYPES,
+    GlbError,
+    glb_chunks,
+    pack_glb,
+    pad,
+    texture_entries,
+    unpack_glb,
+)
 from publisher.ingest import read_scan
 from tests.conftest import cli
 

@@ -8,8 +8,9 @@ the builders before them; none re-derives what another decided (MkDocs' build: g
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Generic, Mapping, TypeVar
+from typing import Generic, TypeVar
 
 __all__ = ["Built"]
 

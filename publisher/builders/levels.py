@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..archival_glb import encode_archival_glb
 from ..config import Project
 from ..ingest import write_ply
-from ..archival_glb import encode_archival_glb
 from ..model import Lod, Segment
 from ..software import versions
 from .built import Built

@@ -26,8 +26,17 @@ from urllib.parse import unquote
 import numpy as np
 
 from ..errors import InputError
-from ..gltf_container import (ACCESSOR_WIDTHS, COMPONENT_DTYPES, DRACO, POINTS, TRIANGLE_FAN, TRIANGLE_STRIP,
-                              TRIANGLES, GlbError, unpack_glb)
+from ..gltf_container import (
+    ACCESSOR_WIDTHS,
+    COMPONENT_DTYPES,
+    DRACO,
+    POINTS,
+    TRIANGLE_FAN,
+    TRIANGLE_STRIP,
+    TRIANGLES,
+    GlbError,
+    unpack_glb,
+)
 from ..model import Texture
 from ._common import MeshArrays, warn
 from ._texture import pack_atlas, solid_texture, texture_from_bytes

@@ -21,8 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..config import (BandRule, BoxRule, CylinderRule, HalfSpaceRule, PlaneRule, Project, SegmentSpec,
-                      SphereRule)
+from ..config import BandRule, BoxRule, CylinderRule, HalfSpaceRule, PlaneRule, Project, SegmentSpec, SphereRule
 from ..errors import ConfigError, PublisherWarning
 from ..model import Link, Mesh, Segment
 from .cut import cut_by_plane

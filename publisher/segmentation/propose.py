@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import AutoSegmentationSettings as AutoSegmentation, Project
+from ..config import AutoSegmentationSettings as AutoSegmentation
+from ..config import Project
 from ..ingest import write_ply
 from ..model import Mesh
 from ..render import fit_camera, render

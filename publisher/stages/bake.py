@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 import pymeshlab
 from PIL import Image
-from scipy import ndimage
 
 from .. import meshlab
 from ..errors import StageError

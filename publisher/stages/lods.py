@@ -14,7 +14,8 @@ import numpy as np
 import pymeshlab
 from scipy.spatial import cKDTree
 
-from ..config import LodLevel, LodSettings as Lods
+from ..config import LodLevel
+from ..config import LodSettings as Lods
 from ..errors import PublisherWarning, StageError
 from ..meshlab import from_pymeshlab, meshset
 from ..model import Lod, Mesh

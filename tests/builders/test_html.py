@@ -12,10 +12,22 @@ import numpy as np
 import pytest
 
 from publisher.builders.html import build_html
-
-from tests.builders.browser import (ARTIFACTS, ARGS, CHROMIUM, canvas_pixels, changed_fraction, model_fraction,
-                                    open_page, opened_deliverable, route_local_only, settle, state, wait_ready,
-                                    watch, write_files)
+from tests.builders.browser import (
+    ARGS,
+    ARTIFACTS,
+    CHROMIUM,
+    canvas_pixels,
+    changed_fraction,
+    model_fraction,
+    open_page,
+    opened_deliverable,
+    route_local_only,
+    settle,
+    state,
+    wait_ready,
+    watch,
+    write_files,
+)
 from tests.builders.objects import PLINTH_EDGE, SEGMENTS, make_publication
 
 pytestmark = pytest.mark.browser

@@ -14,7 +14,7 @@ import pytest
 
 from publisher.builders.html import build_html
 from publisher.config import project_from_dict
-from publisher.model import Lod, Link, Segment
+from publisher.model import Link, Lod, Segment
 from publisher.publication import Publication
 from publisher.views import standard_views
 from tests.builders.browser import open_page, wait_ready, write_files

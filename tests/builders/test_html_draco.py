@@ -15,15 +15,26 @@ import pytest
 from publisher.builders.html import build_html
 from publisher.builders.html.draco_decoder import decoder_files
 from publisher.builders.html.draco_glb import DRACO
-from publisher.builders.html.octets import page_blocks
 from publisher.builders.html.glb_read import read_glb
 from publisher.builders.html.models import encode_lod
+from publisher.builders.html.octets import page_blocks
 from publisher.config import HtmlSettings
 from publisher.gltf_container import glb_chunks
 from publisher.model import Lod, Mesh
-from tests.builders.browser import (ARTIFACTS, canvas_pixels, changed_fraction, model_fraction, open_page,
-                                    opened_deliverable, settle, state, wait_ready, write_files)
+from tests.builders.browser import (
+    ARTIFACTS,
+    canvas_pixels,
+    changed_fraction,
+    model_fraction,
+    open_page,
+    opened_deliverable,
+    settle,
+    state,
+    wait_ready,
+    write_files,
+)
 from tests.builders.objects import PLINTH_EDGE, SEGMENTS, make_publication, three_boxes
+
 
 def _levels(page: bytes) -> dict[str, bytes]:
     return {attrs["data-lod"]: gzip.decompress(data) for attrs, data in page_blocks(page) if "data-lod" in attrs}

@@ -16,7 +16,7 @@ from publisher.builders.html import build_html
 from publisher.builders.html import bundle as bundle_module
 from publisher.builders.html.escape import csp_hash, script_json
 from publisher.builders.html.glb_read import read_glb
-from publisher.builders.html.models import choose_lods, log_spread, encode_lod
+from publisher.builders.html.models import choose_lods, encode_lod, log_spread
 from publisher.builders.html.octets import page_blocks
 from publisher.config import HtmlSettings
 from publisher.errors import ConfigError, StageError

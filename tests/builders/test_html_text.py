@@ -7,11 +7,11 @@ from __future__ import annotations
 import hashlib
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from publisher.builders.html.octets import CHARSET, UNSAFE, marker, octet_bytes, octets_of, page_blocks, page_bytes
 from publisher.builders.html.bundle import boot_script
-
+from publisher.builders.html.octets import CHARSET, UNSAFE, marker, octet_bytes, octets_of, page_blocks, page_bytes
 
 HOSTILE = [
     b"", b"\x00", b"<", b"\r\n", bytes(range(256)), bytes(64), b"<" * 50, b"\x1b" * 33, b"\r" * 9,

@@ -4,7 +4,6 @@ the licence keeping the level meshes out."""
 from __future__ import annotations
 
 import json
-import shutil
 
 import pytest
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 import hashlib
 import io
 import struct
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pytest

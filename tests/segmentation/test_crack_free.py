@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from publisher.config import LodLevel, LodSettings as Lods, project_from_dict
+from publisher.config import LodLevel, project_from_dict
+from publisher.config import LodSettings as Lods
 from publisher.model import Mesh
 from publisher.segmentation.assign import segment_model
 from publisher.segmentation.borders import border_vertices, weld

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from publisher.config import LodLevel, LodSettings as Lods
+from publisher.config import LodLevel
+from publisher.config import LodSettings as Lods
 from publisher.inspect import topology
 from publisher.model import Mesh
 from publisher.stages.lods import make_lods, target_faces

@@ -9,12 +9,23 @@ import pytest
 from scipy import ndimage
 
 from publisher import meshlab
-from publisher.model import Mesh, Texture
 from publisher.config import TextureSettings
-from publisher.model import Lod
+from publisher.model import Lod, Mesh, Texture
 from publisher.pipeline import texture_lods
-from publisher.stages.texture import (bake, colour_error, colour_samples, coverage, dilate, keeps_vertex_colour,
-                                      rasterise, sample_image, sample_texture, texture_mesh, texture_size, unwrap)
+from publisher.stages.texture import (
+    bake,
+    colour_error,
+    colour_samples,
+    coverage,
+    dilate,
+    keeps_vertex_colour,
+    rasterise,
+    sample_image,
+    sample_texture,
+    texture_mesh,
+    texture_size,
+    unwrap,
+)
 
 BALI = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "bali_mask"
 BALI_GLTF = BALI / "mask-gltf-2.0_separated-valid.gltf"

@@ -19,8 +19,7 @@ from __future__ import annotations
 import DracoPy
 import numpy as np
 
-from ...gltf_container import (DRACO, FLOAT, TRIANGLES, UNSIGNED_BYTE, UNSIGNED_INT, UNSIGNED_SHORT,
-                               pack_glb, pad)
+from ...gltf_container import DRACO, FLOAT, TRIANGLES, UNSIGNED_BYTE, UNSIGNED_INT, UNSIGNED_SHORT, pack_glb, pad
 from .geometry import Grid, Part
 from .page_glb import GlbTexture, page_document
 

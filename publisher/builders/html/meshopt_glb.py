@@ -16,8 +16,17 @@ from __future__ import annotations
 import meshopt
 import numpy as np
 
-from ...gltf_container import (ARRAY_BUFFER, BYTE, ELEMENT_ARRAY_BUFFER, TRIANGLES, UNSIGNED_BYTE,
-                               UNSIGNED_INT, UNSIGNED_SHORT, pack_glb, pad)
+from ...gltf_container import (
+    ARRAY_BUFFER,
+    BYTE,
+    ELEMENT_ARRAY_BUFFER,
+    TRIANGLES,
+    UNSIGNED_BYTE,
+    UNSIGNED_INT,
+    UNSIGNED_SHORT,
+    pack_glb,
+    pad,
+)
 from .geometry import Grid, Part
 from .page_glb import GlbTexture, page_document
 

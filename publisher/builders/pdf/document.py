@@ -8,8 +8,8 @@ the native engine with reportlab. Numbers are formatted here, never in a templat
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from ...config import PdfSettings
 from ...model import Link
