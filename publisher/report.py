@@ -15,7 +15,7 @@ from pathlib import Path
 from .errors import InputError
 from .model import Lod
 
-__all__ = ["DeviationRow", "deviation_rows", "deviation_json", "deviation_csv", "deviation_markdown",
+__all__ = ["unit_name", "DeviationRow", "deviation_rows", "deviation_json", "deviation_csv", "deviation_markdown",
            "read_deviation_json", "format_table"]
 
 
@@ -84,9 +84,14 @@ def _size(n: int) -> str:
     return f"{n} B"
 
 
+def unit_name(units: str) -> str:
+    """How lengths in ``units`` are labelled: the unit, or "units" when the scale is unknown."""
+    return "units" if units == "unknown" else units
+
+
 def format_table(rows: list[DeviationRow], units: str) -> list[list[str]]:
     """Header and rows as strings, numbers formatted once for every text output."""
-    u = "" if units == "unknown" else f" ({units})"
+    u = f" ({unit_name(units)})"
     head = ["level", "method", "faces", "vertices", "PLY", f"mean{u}", f"RMS{u}", f"max{u}", f"std{u}",
             "mean/diag", "max/diag"]
     body = [[r.name, r.method, f"{r.faces:,}", f"{r.vertices:,}", _size(r.ply_bytes), f"{r.mean:.4g}",

@@ -288,3 +288,13 @@ def test_large_progressive_segments_are_cut_into_pieces(monkeypatch):
         assert sum(len(f.faces) for f in found) == part.faces == len(faces)
         drawn = np.concatenate([_triangles(f.positions, f.faces, model.step) for f in found])
         assert np.array_equal(drawn[np.lexsort(drawn.T[::-1])], _triangles(mesh.vertices, faces, model.step))
+
+
+def test_lengths_of_an_unknown_scale_say_units():
+    from publisher.builders.pdf import prepare_document
+
+    pub = publication()
+    for units, label in (("m", "(m)"), ("unknown", "(units)")):
+        doc = prepare_document(dataclasses.replace(pub, project=pub.project.model_copy(update={"units": units})))
+        assert f"Mean {label}" in doc.deviation.headers
+        assert doc.deviation.note.endswith(f" {label[1:-1]}).")

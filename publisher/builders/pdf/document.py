@@ -15,6 +15,7 @@ from ...config import PdfSettings
 from ...model import Link
 from ...object_facts import LICENCE, object_facts
 from ...publication import Publication
+from ...report import unit_name
 from .model3d import Model3D
 from .views3d import ALL_VIEW, ViewSpec
 
@@ -115,7 +116,7 @@ def licence_url(licence: str) -> str:
 
 
 def _length(value: float, units: str) -> str:
-    return f"{value:.3g} {units}" if units != "unknown" else f"{value:.3g}"
+    return f"{value:.3g} {unit_name(units)}"
 
 
 def _bytes(n: int) -> str:
@@ -127,7 +128,7 @@ def _bytes(n: int) -> str:
 
 def _deviation_table(publication: Publication, model: Model3D) -> Table:
     units = publication.project.units
-    unit = "" if units == "unknown" else f" ({units})"
+    unit = f" ({unit_name(units)})"
     rows = []
     for r in publication.deviation:
         mark = " *" if r.name == model.lod.name else ""
