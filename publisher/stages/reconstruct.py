@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 
 from ..config import Reconstruction
 from ..errors import InputError, StageError
-from ..meshlab import from_pymeshlab, meshset, to_pymeshlab
+from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, to_pymeshlab, vertex_normals
 from ..model import Mesh
 
 __all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
@@ -77,7 +77,13 @@ def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
 
 
 def poisson(cloud: Mesh, settings: Reconstruction) -> Mesh:
-    """Screened Poisson surface of an oriented cloud (MeshLab), without colour."""
+    """Screened Poisson surface of an oriented cloud (MeshLab), without colour, the same for any threads.
+
+    MeshLab's solver runs in ``settings.threads`` threads: its vertices come out in an order that
+    follows the scheduling, and a few positions differ in their last bits with the thread count. The
+    positions are snapped to a fine grid, the vertices and faces put in a canonical order and the
+    normals recomputed from the faces (:mod:`publisher.meshlab`).
+    """
     ms = meshset(cloud.with_(colors=None))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
@@ -89,7 +95,8 @@ def poisson(cloud: Mesh, settings: Reconstruction) -> Mesh:
     if surface.n_faces == 0:
         raise StageError("screened Poisson produced no surface (are the normals consistent?)",
                          where="reconstruct")
-    return surface
+    surface = canonical_order(snap_positions(surface.with_(normals=None)))
+    return surface.with_(normals=vertex_normals(surface.vertices, surface.faces))
 
 
 def _largest_components(faces: np.ndarray, n_vertices: int, min_faces: int) -> np.ndarray:
