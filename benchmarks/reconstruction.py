@@ -1,7 +1,14 @@
-"""Invented surface: share of the Poisson surface area farther than 2 % of the bounding-box diagonal
-from every input point, at octree depth 10, with and without the trim (target: under 1 % trimmed).
+"""Reconstruction: invented surface and faces per input point.
+
+Default: the share of the Poisson surface area farther than 2 % of the bounding-box diagonal from every
+input point, at octree depth 10, with and without the trim (target: under 1 % trimmed).
+
+``--faces``: for each cloud, the depth ``publisher init`` suggests (publisher.starter.suggest_depth), the
+trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the starter's
+face estimate against the real count (target: faces per point near 2, estimate within 25 %).
 
 Usage: python benchmarks/reconstruction.py [--depth D] [--threads T]
+       python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME]
 """
 
 from __future__ import annotations
@@ -11,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
 DATA = REPO.parent / "shared" / "data"
@@ -18,31 +27,64 @@ DATA = REPO.parent / "shared" / "data"
 from publisher.config import Reconstruction  # noqa: E402
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
-from publisher.stages.reconstruct import reconstruct  # noqa: E402
+from publisher.stages.reconstruct import expected_faces, ideal_depth, point_spacing, reconstruct  # noqa: E402
+from publisher.starter import suggest_depth  # noqa: E402
 from publisher.synthetic import fluted_column  # noqa: E402
 
 CLOUDS = {"ankylosaurus (vertices)": "ankylosaurus/ankylosaurus_mesh.ply", "church": "church_pointcloud/pc.ply"}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--depth", type=int, default=10)
-    parser.add_argument("--threads", type=int, default=1)
-    args = parser.parse_args()
-    clouds = [("column (sample)", fluted_column())]
+def clouds(generated: tuple[int, ...] = (240_000,)) -> list[tuple[str, Mesh]]:
+    """The generated columns and the shared clouds present (a mesh's vertices as a cloud)."""
+    out = [(f"column {n // 1000}k (generated)", fluted_column(n)) for n in generated]
     for name, rel in CLOUDS.items():
         if (DATA / rel).exists():
             m = read_scan(DATA / rel).mesh
-            clouds.append((name, Mesh(m.vertices, colors=m.colors, normals=m.normals)))
+            out.append((name, Mesh(m.vertices, colors=m.colors, normals=m.normals)))
+    return out
+
+
+def invented_surface(args) -> None:
     print(f"{'cloud':<24} {'points':>9} {'Poisson faces':>13} {'far, untrimmed':>15} {'trimmed faces':>13} "
           f"{'far, trimmed':>13} {'time s':>7}")
-    for name, cloud in clouds:
+    for name, cloud in clouds():
         start = time.perf_counter()
         raw, raw_report = reconstruct(cloud, Reconstruction(depth=args.depth, threads=args.threads, trim=False))
         trimmed, report = reconstruct(cloud, Reconstruction(depth=args.depth, threads=args.threads))
         seconds = (time.perf_counter() - start) / 2
         print(f"{name:<24} {report.points:9,} {raw.n_faces:13,} {100 * raw_report.far_area_fraction:14.3f}% "
               f"{trimmed.n_faces:13,} {100 * report.far_area_fraction:12.3f}% {seconds:7.1f}")
+
+
+def faces_per_point(args) -> None:
+    print(f"{'cloud':<26} {'points':>9} {'log2(L/s)':>9} {'ideal':>6} {'depth':>5} {'Poisson f':>10} "
+          f"{'trimmed f':>10} {'f/point':>7} {'estimate':>10} {'est. err':>8} {'time s':>7}", flush=True)
+    for name, cloud in clouds((60_000, 350_000)):
+        if args.only and args.only not in name:
+            continue
+        extent = float(np.ptp(cloud.vertices, axis=0).max())
+        spacing = point_spacing(cloud.vertices)
+        ideal = ideal_depth(extent, spacing)
+        depths = args.depths or [suggest_depth(extent, spacing)]
+        for depth in depths:
+            start = time.perf_counter()
+            surface, report = reconstruct(cloud, Reconstruction(depth=depth, threads=args.threads))
+            seconds = time.perf_counter() - start
+            estimate = expected_faces(cloud.n_vertices, extent, spacing, depth)
+            print(f"{name:<26} {cloud.n_vertices:9,} {np.log2(extent / spacing):9.2f} {ideal:6.2f} {depth:5d} "
+                  f"{report.poisson_faces:10,} {surface.n_faces:10,} {surface.n_faces / cloud.n_vertices:7.2f} "
+                  f"{estimate:10,} {100 * (estimate / surface.n_faces - 1):+7.1f}% {seconds:7.1f}", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--depth", type=int, default=10)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--faces", action="store_true", help="faces per point at the suggested depth")
+    parser.add_argument("--depths", type=lambda s: [int(v) for v in s.split(",")], default=None)
+    parser.add_argument("--only", default="", help="only the clouds whose name contains this")
+    args = parser.parse_args()
+    (faces_per_point if args.faces else invented_surface)(args)
 
 
 if __name__ == "__main__":

@@ -157,8 +157,9 @@ class Reconstruction(_Section):
     """Neighbourhood size (points) for normal estimation."""
     normal_smoothing: int = Field(0, ge=0, le=20)
     """Smoothing iterations of the estimated normals."""
-    depth: int = Field(10, ge=5, le=16)
-    """Octree depth of screened Poisson (the paper compares 8, 9, 10, 12, 14; 10 is the usual choice)."""
+    depth: int | Literal["auto"] = "auto"
+    """Octree depth of screened Poisson (the paper compares 8 to 14). "auto" (default) follows the point
+    density: about two faces per input point, 8 to 14. Deeper: more faces and time, no more detail."""
     full_depth: int = Field(5, ge=2, le=12)
     """Depth up to which the octree is complete."""
     samples_per_node: float = Field(1.5, gt=0, le=50)
@@ -177,11 +178,19 @@ class Reconstruction(_Section):
     min_points: int = Field(100, ge=4)
     """A cloud with fewer points is refused as input."""
     threads: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
-    """Threads for Poisson (use 1 on a machine whose cores are shared: it collapses otherwise)."""
+    """Threads for Poisson (default: every core). The surface is the same for any count; fewer threads
+    leave cores to other work."""
+
+    @field_validator("depth", mode="wrap")
+    @classmethod
+    def _depth(cls, value, handler):
+        if value != "auto" and (isinstance(value, bool) or not isinstance(value, int) or not 5 <= value <= 16):
+            raise ValueError('an octree depth from 5 to 16, or "auto"')
+        return value
 
     @model_validator(mode="after")
     def _depths(self) -> "Reconstruction":
-        if self.full_depth > self.depth:
+        if self.depth != "auto" and self.full_depth > self.depth:
             raise ValueError("full_depth: must not exceed depth")
         return self
 

@@ -8,7 +8,6 @@ depth from the point spacing, the units from the size, the levels from the face 
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 from pathlib import Path
@@ -17,16 +16,18 @@ from pydantic import BaseModel
 
 from .config import DEFAULT_RATIOS, HtmlSettings, Lods, Outputs, Reconstruction, TextureSettings
 from .inspect import ScanFacts
+from .stages.reconstruct import depth_for_density, expected_faces
 
 __all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis"]
 
 
-def suggest_depth(diagonal: float, spacing: float) -> int:
-    """Octree depth whose cells match the point spacing ("the octree size should reflect the average
-    point distance in the cloud"), between 8 and 12."""
-    if spacing <= 0:
-        return 10
-    return int(min(12, max(8, round(math.log2(diagonal / spacing)))))
+def suggest_depth(extent: float, spacing: float) -> int:
+    """The Poisson depth for a cloud's density: about two faces per point, between the paper's 8 and 14.
+
+    extent : largest side of the bounding box; spacing : median nearest-neighbour distance
+    (the rule of ``depth = "auto"``: :func:`publisher.stages.reconstruct.depth_for_density`).
+    """
+    return depth_for_density(extent, spacing)
 
 
 def guess_units(diagonal: float) -> str:
@@ -78,8 +79,9 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     """The text of a starter project file for the scan at ``scan_path``, to be saved at ``project_path``."""
     rel = Path(os.path.relpath(Path(scan_path).resolve(), Path(project_path).resolve().parent))
     cloud = facts.kind == "point cloud"
-    depth = suggest_depth(facts.diagonal, facts.point_spacing)
-    expected_faces = facts.faces if not cloud else int(2.2 * facts.vertices)
+    extent = max(hi - lo for lo, hi in zip(facts.bounds_min, facts.bounds_max))
+    depth = suggest_depth(extent, facts.point_spacing)
+    faces = facts.faces if not cloud else expected_faces(facts.vertices, extent, facts.point_spacing, depth)
     stats = [
         f"Scan: {scan_path.name} ({facts.format}, {facts.kind}), {facts.vertices:,} vertices, "
         f"{facts.faces:,} faces",
@@ -95,10 +97,10 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     if any(facts.origin):
         stats.append(f"georeferenced: recentred on {', '.join(f'{v:.10g}' for v in facts.origin)}")
     if cloud:
-        stats.append(f"suggested Poisson depth {depth} (cells of about {facts.diagonal / 2 ** depth:.3g} "
-                     "matching the point spacing)")
+        stats.append(f"suggested Poisson depth {depth} (cells of about {extent / 2 ** depth:.3g}: about "
+                     f"{faces:,} faces, {faces / max(facts.vertices, 1):.1f} per point)")
     levels = "".join(
-        f"[[lods.levels]]\nratio = {r}\n# about {int(r * expected_faces):,} faces\n\n" for r in DEFAULT_RATIOS)
+        f"[[lods.levels]]\nratio = {r}\n# about {int(r * faces):,} faces\n\n" for r in DEFAULT_RATIOS)
     head = (
         "# heritage-publisher project file (TOML). Written by `publisher init`; edit, then run\n"
         "#   publisher build publisher.toml -o out\n#\n"

@@ -8,6 +8,7 @@ that trimming leaves behind.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +21,19 @@ from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, 
 from ..model import Mesh
 
 __all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
-           "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction"]
+           "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
+           "ideal_depth", "depth_for_density", "expected_faces"]
+
+
+DEPTH_OFFSET = 1.2
+"""Octree levels between the cells that match the point spacing and the depth whose trimmed surface has
+:data:`FACES_PER_POINT` faces per point (calibrated: benchmarks/reconstruction.py --faces)."""
+
+FACES_PER_POINT = 2.0
+"""Faces per input point aimed at: a closed surface through N well-spread samples has about 2N faces."""
+
+DEPTHS = (8, 14)
+"""The depths :func:`depth_for_density` chooses from (the paper's comparison)."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +67,31 @@ def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int =
     return float(np.median(d[:, 1]))
 
 
+def ideal_depth(extent: float, spacing: float) -> float:
+    """The fractional octree depth whose trimmed surface has :data:`FACES_PER_POINT` faces per point.
+
+    extent : largest side of the bounding box; spacing : median nearest-neighbour distance. Poisson's
+    cube is about the extent across and its cells halve with each level, while N points of spacing s
+    cover about 4.5 N s**2: faces per point grow fourfold per level.
+    """
+    return math.log2(extent / spacing) - DEPTH_OFFSET
+
+
+def depth_for_density(extent: float, spacing: float) -> int:
+    """The depth in :data:`DEPTHS` nearest :func:`ideal_depth` (10 without a spacing)."""
+    if spacing <= 0 or extent <= 0:
+        return 10
+    return int(min(DEPTHS[1], max(DEPTHS[0], round(ideal_depth(extent, spacing)))))
+
+
+def expected_faces(points: int, extent: float, spacing: float, depth: int) -> int:
+    """Faces of the trimmed surface of ``points`` points at ``depth``: :data:`FACES_PER_POINT` per point
+    at the ideal depth, four times as many per level deeper (the calibrated model)."""
+    if spacing <= 0 or extent <= 0:
+        return int(FACES_PER_POINT * points)
+    return int(FACES_PER_POINT * points * 4.0 ** (depth - ideal_depth(extent, spacing)))
+
+
 def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
     """Normals for a cloud: kept from the input or estimated (MeshLab's PCA + consistent orientation).
 
@@ -76,18 +114,20 @@ def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
     return cloud.with_(normals=normals.astype(np.float32)), "estimated"
 
 
-def poisson(cloud: Mesh, settings: Reconstruction) -> Mesh:
+def poisson(cloud: Mesh, settings: Reconstruction, depth: int | None = None) -> Mesh:
     """Screened Poisson surface of an oriented cloud (MeshLab), without colour, the same for any threads.
 
     MeshLab's solver runs in ``settings.threads`` threads: its vertices come out in an order that
     follows the scheduling, and a few positions differ in their last bits with the thread count. The
     positions are snapped to a fine grid, the vertices and faces put in a canonical order and the
     normals recomputed from the faces (:mod:`publisher.meshlab`).
+    depth : the octree depth when ``settings.depth`` is "auto" (then required)
     """
+    depth = settings.depth if settings.depth != "auto" else depth
     ms = meshset(cloud.with_(colors=None))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
-            depth=settings.depth, fulldepth=settings.full_depth, samplespernode=settings.samples_per_node,
+            depth=depth, fulldepth=min(settings.full_depth, depth), samplespernode=settings.samples_per_node,
             pointweight=settings.point_weight, preclean=True, threads=settings.threads)
     except pymeshlab.PyMeshLabException as exc:
         raise StageError(f"screened Poisson failed: {exc}", where="reconstruct") from None
@@ -215,9 +255,12 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
         raise InputError(f"a point cloud of {cloud.n_vertices} points is too small to reconstruct "
                          f"(at least {settings.min_points} needed)", where="vertices")
     cloud, normals_origin = estimate_normals(cloud, settings)
-    surface = poisson(cloud, settings)
     tree = cKDTree(cloud.vertices)
     spacing = point_spacing(cloud.vertices, tree)
+    depth = settings.depth
+    if depth == "auto":
+        depth = depth_for_density(float(np.ptp(cloud.vertices, axis=0).max()), spacing)
+    surface = poisson(cloud, settings, depth)
     diagonal = cloud.diagonal()
     # the accepted distance follows the local density (sparse areas are not holed), between the
     # median spacing and three times it, and never more than trim_max_fraction of the diagonal
@@ -229,7 +272,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
         surface = trim(surface, tree, threshold, settings.min_component_fraction)
     surface = transfer_colours(surface, cloud)
     report = ReconstructionReport(
-        points=cloud.n_vertices, normals=normals_origin, depth=settings.depth, spacing=spacing,
+        points=cloud.n_vertices, normals=normals_origin, depth=depth, spacing=spacing,
         trim_distance=distance if settings.trim else float("inf"), poisson_faces=poisson_faces,
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal))
