@@ -7,8 +7,8 @@ input point, at octree depth 10, with and without the trim (target: under 1 % tr
 trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the starter's
 face estimate against the real count (target: faces per point near 2, estimate within 25 %).
 
-Usage: python benchmarks/reconstruction.py [--depth D] [--threads T]
-       python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME]
+Usage: python benchmarks/reconstruction.py [--depth D] [--threads T] [--data DIR]
+       python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME] [--data DIR]
 """
 
 from __future__ import annotations
@@ -34,12 +34,13 @@ from publisher.synthetic import fluted_column  # noqa: E402
 CLOUDS = {"ankylosaurus (vertices)": "ankylosaurus/ankylosaurus_mesh.ply", "church": "church_pointcloud/pc.ply"}
 
 
-def clouds(generated: tuple[int, ...] = (240_000,)) -> list[tuple[str, Mesh]]:
+def clouds(generated: tuple[int, ...] = (240_000,), data: Path = DATA, only: str = "") -> list[tuple[str, Mesh]]:
     """The generated columns and the shared clouds present (a mesh's vertices as a cloud)."""
-    out = [(f"column {n // 1000}k (generated)", fluted_column(n)) for n in generated]
+    out = [(f"column {n // 1000}k (generated)", fluted_column(n)) for n in generated
+           if only in f"column {n // 1000}k (generated)"]
     for name, rel in CLOUDS.items():
-        if (DATA / rel).exists():
-            m = read_scan(DATA / rel).mesh
+        if (data / rel).exists() and only in name:
+            m = read_scan(data / rel).mesh
             out.append((name, Mesh(m.vertices, colors=m.colors, normals=m.normals)))
     return out
 
@@ -47,7 +48,7 @@ def clouds(generated: tuple[int, ...] = (240_000,)) -> list[tuple[str, Mesh]]:
 def invented_surface(args) -> None:
     print(f"{'cloud':<24} {'points':>9} {'Poisson faces':>13} {'far, untrimmed':>15} {'trimmed faces':>13} "
           f"{'far, trimmed':>13} {'time s':>7}")
-    for name, cloud in clouds():
+    for name, cloud in clouds(data=args.data):
         start = time.perf_counter()
         raw, raw_report = reconstruct(cloud, Reconstruction(depth=args.depth, threads=args.threads, trim=False))
         trimmed, report = reconstruct(cloud, Reconstruction(depth=args.depth, threads=args.threads))
@@ -59,9 +60,7 @@ def invented_surface(args) -> None:
 def faces_per_point(args) -> None:
     print(f"{'cloud':<26} {'points':>9} {'log2(L/s)':>9} {'ideal':>6} {'depth':>5} {'Poisson f':>10} "
           f"{'trimmed f':>10} {'f/point':>7} {'estimate':>10} {'est. err':>8} {'time s':>7}", flush=True)
-    for name, cloud in clouds((60_000, 350_000)):
-        if args.only and args.only not in name:
-            continue
+    for name, cloud in clouds((60_000, 350_000), args.data, args.only):
         extent = float(np.ptp(cloud.vertices, axis=0).max())
         spacing = point_spacing(cloud.vertices)
         ideal = ideal_depth(extent, spacing)
@@ -83,6 +82,7 @@ def main() -> None:
     parser.add_argument("--faces", action="store_true", help="faces per point at the suggested depth")
     parser.add_argument("--depths", type=lambda s: [int(v) for v in s.split(",")], default=None)
     parser.add_argument("--only", default="", help="only the clouds whose name contains this")
+    parser.add_argument("--data", type=Path, default=DATA, help="the shared scans (default: ../shared/data)")
     args = parser.parse_args()
     (faces_per_point if args.faces else invented_surface)(args)
 

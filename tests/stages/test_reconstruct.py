@@ -76,3 +76,42 @@ def test_existing_normals_are_kept(small_column_cloud):
     radial = v[shaft, :2] / np.linalg.norm(v[shaft, :2], axis=1, keepdims=True)
     outward = np.einsum("ij,ij->i", computed.normals[shaft, :2], radial)
     assert np.mean(outward > 0) > 0.95
+
+
+def test_canonical_order_depends_on_the_geometry_alone(surface):
+    from publisher.meshlab import canonical_order
+
+    mesh = surface[0]
+    rng = np.random.default_rng(3)
+    perm = rng.permutation(mesh.n_vertices)
+    inverse = np.argsort(perm)
+    faces = inverse[mesh.faces][rng.permutation(mesh.n_faces)]
+    faces = np.roll(faces, 1, axis=1)  # another first corner, the same orientation
+    shuffled = Mesh(mesh.vertices[perm], faces, colors=mesh.colors[perm], normals=mesh.normals[perm])
+    a, b = canonical_order(mesh), canonical_order(shuffled)
+    assert not np.array_equal(shuffled.vertices, a.vertices)
+    for name in ("vertices", "faces", "colors", "normals", "labels"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert (a.faces[:, 0] < a.faces[:, 1:].min(axis=1)).all()
+    assert np.allclose(a.face_areas().sum(), mesh.face_areas().sum())
+
+
+def test_poisson_is_the_same_for_any_threads(small_column_cloud):
+    from publisher.stages.reconstruct import estimate_normals, poisson
+
+    settings = Reconstruction(depth=7, threads=1)
+    cloud, _ = estimate_normals(small_column_cloud, settings)
+    one = poisson(cloud, settings)
+    for threads in (2, 2):
+        other = poisson(cloud, settings.model_copy(update={"threads": threads}))
+        for name in ("vertices", "faces", "normals"):
+            assert np.array_equal(getattr(one, name), getattr(other, name)), (threads, name)
+
+
+def test_auto_depth_follows_the_density(small_column_cloud):
+    from publisher.stages.reconstruct import depth_for_density, point_spacing
+
+    mesh, report = reconstruct(small_column_cloud, Reconstruction(threads=1))
+    extent = float(np.ptp(small_column_cloud.vertices, axis=0).max())
+    assert report.depth == depth_for_density(extent, point_spacing(small_column_cloud.vertices))
+    assert 1 <= mesh.n_faces / small_column_cloud.n_vertices <= 4
