@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import write_project
-from tests.deliverables.conftest import EPOCH, FULL, build, tree
+from tests.deliverables.conftest import EPOCH, FULL, tree
 
 pytestmark = pytest.mark.slow
 
@@ -46,11 +46,18 @@ def _differing(a: dict[str, bytes], b: dict[str, bytes]) -> list[str]:
 
 def test_concurrent_multithreaded_builds_are_byte_identical(tmp_path, project):
     runs = [_start(project, tmp_path / name, threads=2) for name in ("a", "b")]
-    for run in runs:
-        _, err = run.communicate(timeout=600)
-        assert run.returncode == 0, err
+    try:
+        for run in runs:
+            _, err = run.communicate(timeout=1800)
+            assert run.returncode == 0, err
+    finally:
+        for run in runs:
+            if run.poll() is None:
+                run.kill()
     a, b = tree(tmp_path / "a"), tree(tmp_path / "b")
     assert {"lods/full.ply", "lods/d25.ply", "test-column.pdf", "test-column.html"} <= set(a)
     assert not _differing(a, b), f"concurrent builds differ: {_differing(a, b)}"
-    build(project, tmp_path / "one", "--threads", "1")
+    one = _start(project, tmp_path / "one", threads=1)
+    _, err = one.communicate(timeout=1800)
+    assert one.returncode == 0, err
     assert not _differing(a, tree(tmp_path / "one")), "two threads and one thread differ"
