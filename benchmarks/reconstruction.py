@@ -5,7 +5,7 @@ input point, at octree depth 10, with and without the trim (target: under 1 % tr
 
 ``--faces``: for each cloud, the depth ``publisher init`` suggests (publisher.starter.suggest_depth), the
 trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the starter's
-face estimate against the real count (target: faces per point near 2, estimate within 25 %).
+face estimate (a trial reconstruction of a subsample) against the real count (target: faces per point near 2, estimate within 25 %).
 
 Usage: python benchmarks/reconstruction.py [--depth D] [--threads T] [--data DIR]
        python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME] [--data DIR]
@@ -27,7 +27,7 @@ DATA = REPO.parent / "shared" / "data"
 from publisher.config import Reconstruction  # noqa: E402
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
-from publisher.stages.reconstruct import expected_faces, ideal_depth, point_spacing, reconstruct  # noqa: E402
+from publisher.stages.reconstruct import ideal_depth, point_spacing, reconstruct, trial_faces  # noqa: E402
 from publisher.starter import suggest_depth  # noqa: E402
 from publisher.synthetic import fluted_column  # noqa: E402
 
@@ -69,7 +69,7 @@ def faces_per_point(args) -> None:
             start = time.perf_counter()
             surface, report = reconstruct(cloud, Reconstruction(depth=depth, threads=args.threads))
             seconds = time.perf_counter() - start
-            estimate = expected_faces(cloud.n_vertices, extent, spacing, depth)
+            estimate = trial_faces(cloud, Reconstruction(threads=args.threads), depth)
             print(f"{name:<26} {cloud.n_vertices:9,} {np.log2(extent / spacing):9.2f} {ideal:6.2f} {depth:5d} "
                   f"{report.poisson_faces:10,} {surface.n_faces:10,} {surface.n_faces / cloud.n_vertices:7.2f} "
                   f"{estimate:10,} {100 * (estimate / surface.n_faces - 1):+7.1f}% {seconds:7.1f}", flush=True)

@@ -16,7 +16,7 @@ from pydantic import BaseModel
 
 from .config import DEFAULT_RATIOS, HtmlSettings, Lods, Outputs, Reconstruction, TextureSettings
 from .inspect import ScanFacts
-from .stages.reconstruct import depth_for_density, expected_faces
+from .stages.reconstruct import depth_for_density, trial_faces
 
 __all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis"]
 
@@ -28,6 +28,14 @@ def suggest_depth(extent: float, spacing: float) -> int:
     (the rule of ``depth = "auto"``: :func:`publisher.stages.reconstruct.depth_for_density`).
     """
     return depth_for_density(extent, spacing)
+
+
+def expected_faces(cloud_path: Path, depth: int) -> int:
+    """Faces the reconstruction of the cloud at ``cloud_path`` will have at ``depth`` (a trial
+    reconstruction of a subsample: :func:`publisher.stages.reconstruct.trial_faces`)."""
+    from .ingest import read_scan
+
+    return trial_faces(read_scan(cloud_path).mesh, Reconstruction(), depth)
 
 
 def guess_units(diagonal: float) -> str:
@@ -81,7 +89,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     cloud = facts.kind == "point cloud"
     extent = max(hi - lo for lo, hi in zip(facts.bounds_min, facts.bounds_max))
     depth = suggest_depth(extent, facts.point_spacing)
-    faces = facts.faces if not cloud else expected_faces(facts.vertices, extent, facts.point_spacing, depth)
+    faces = facts.faces if not cloud else expected_faces(Path(scan_path), depth)
     stats = [
         f"Scan: {scan_path.name} ({facts.format}, {facts.kind}), {facts.vertices:,} vertices, "
         f"{facts.faces:,} faces",

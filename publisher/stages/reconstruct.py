@@ -22,15 +22,13 @@ from ..model import Mesh
 
 __all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
            "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
-           "ideal_depth", "depth_for_density", "expected_faces"]
+           "ideal_depth", "depth_for_density", "trial_faces"]
 
 
-DEPTH_OFFSET = 1.2
-"""Octree levels between the cells that match the point spacing and the depth whose trimmed surface has
-:data:`FACES_PER_POINT` faces per point (calibrated: benchmarks/reconstruction.py --faces)."""
-
-FACES_PER_POINT = 2.0
-"""Faces per input point aimed at: a closed surface through N well-spread samples has about 2N faces."""
+DEPTH_OFFSET = 1.0
+"""Octree levels between the depth whose cells match the point spacing and the depth whose trimmed
+surface has about two faces per input point, as a closed surface through N well-spread samples has
+(calibrated on generated and shared clouds: benchmarks/reconstruction.py --faces)."""
 
 DEPTHS = (8, 14)
 """The depths :func:`depth_for_density` chooses from (the paper's comparison)."""
@@ -68,11 +66,11 @@ def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int =
 
 
 def ideal_depth(extent: float, spacing: float) -> float:
-    """The fractional octree depth whose trimmed surface has :data:`FACES_PER_POINT` faces per point.
+    """The fractional octree depth whose trimmed surface has about two faces per input point.
 
     extent : largest side of the bounding box; spacing : median nearest-neighbour distance. Poisson's
-    cube is about the extent across and its cells halve with each level, while N points of spacing s
-    cover about 4.5 N s**2: faces per point grow fourfold per level.
+    cube is about the extent across and its cells halve with each level, so faces per point grow up to
+    fourfold per level (less where the octree runs out of points: samples_per_node).
     """
     return math.log2(extent / spacing) - DEPTH_OFFSET
 
@@ -84,12 +82,25 @@ def depth_for_density(extent: float, spacing: float) -> int:
     return int(min(DEPTHS[1], max(DEPTHS[0], round(ideal_depth(extent, spacing)))))
 
 
-def expected_faces(points: int, extent: float, spacing: float, depth: int) -> int:
-    """Faces of the trimmed surface of ``points`` points at ``depth``: :data:`FACES_PER_POINT` per point
-    at the ideal depth, four times as many per level deeper (the calibrated model)."""
-    if spacing <= 0 or extent <= 0:
-        return int(FACES_PER_POINT * points)
-    return int(FACES_PER_POINT * points * 4.0 ** (depth - ideal_depth(extent, spacing)))
+def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int = 10_000) -> int:
+    """Faces of the trimmed surface of ``cloud`` at ``depth``, from a trial reconstruction of a subsample.
+
+    Each octree level fewer is matched by a quarter of the points (the cells per point stay the same),
+    so the trial reconstructs about ``points`` points (a seeded random choice) at a shallower depth and
+    its faces are multiplied by four per level.
+    """
+    levels = 0
+    while cloud.n_vertices / 4 ** (levels + 1) >= points and depth - levels > 5:
+        levels += 1
+    if levels:
+        rng = np.random.default_rng(0)
+        keep = np.sort(rng.choice(cloud.n_vertices, cloud.n_vertices // 4 ** levels, replace=False))
+        normals = None if cloud.normals is None else cloud.normals[keep]
+        cloud = Mesh(cloud.vertices[keep], normals=normals)
+    trial = settings.model_copy(update={"depth": depth - levels, "min_points": 4,
+                                        "full_depth": min(settings.full_depth, depth - levels)})
+    surface, _ = reconstruct(cloud.with_(colors=None), trial)
+    return surface.n_faces * 4 ** levels
 
 
 def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
