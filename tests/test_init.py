@@ -37,7 +37,7 @@ def test_init_refuses_to_overwrite(tmp_path, small_column_ply):
 
 
 def test_suggestions():
-    # cells about 2.3 spacings across (two faces per point): 2**9 cells of 6 mm across 3.2 m
+    # cells about two spacings across (two faces per point): 2**9 cells of 6 mm across 3.2 m
     assert suggest_depth(3.2, 0.003) == 9 and suggest_depth(3.2, 0.0015) == 10
     assert suggest_depth(1.0, 1.0) == 8 and suggest_depth(1e6, 1e-3) == 14  # the paper's 8 to 14
     assert guess_units(3.0) == "m" and guess_units(2500.0) == "mm"

@@ -115,3 +115,11 @@ def test_auto_depth_follows_the_density(small_column_cloud):
     extent = float(np.ptp(small_column_cloud.vertices, axis=0).max())
     assert report.depth == depth_for_density(extent, point_spacing(small_column_cloud.vertices))
     assert 1 <= mesh.n_faces / small_column_cloud.n_vertices <= 4
+
+
+def test_trial_on_a_subsample_estimates_the_faces(surface, small_column_cloud):
+    from publisher.stages.reconstruct import trial_faces
+
+    estimate = trial_faces(small_column_cloud, Reconstruction(threads=1), depth=8)
+    assert estimate != surface[0].n_faces                  # a quarter of the points at depth 7, not a copy
+    assert abs(estimate / surface[0].n_faces - 1) < 0.25
