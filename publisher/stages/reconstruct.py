@@ -132,9 +132,11 @@ def poisson(cloud: Mesh, settings: Reconstruction, depth: int | None = None) -> 
     follows the scheduling, and a few positions differ in their last bits with the thread count. The
     positions are snapped to a fine grid, the vertices and faces put in a canonical order and the
     normals recomputed from the faces (:mod:`publisher.meshlab`).
-    depth : the octree depth when ``settings.depth`` is "auto" (then required)
+    depth : the octree depth, instead of ``settings.depth`` (required when that is "auto")
     """
-    depth = settings.depth if settings.depth != "auto" else depth
+    depth = settings.depth if depth is None else depth
+    if depth == "auto":
+        raise ValueError('poisson: give the depth when settings.depth is "auto"')
     ms = meshset(cloud.with_(colors=None))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
