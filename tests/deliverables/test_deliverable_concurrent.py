@@ -7,6 +7,7 @@ scheduled differently in each; the outputs must not show it.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -60,4 +61,9 @@ def test_concurrent_multithreaded_builds_are_byte_identical(tmp_path, project):
     one = _start(project, tmp_path / "one", threads=1)
     _, err = one.communicate(timeout=1800)
     assert one.returncode == 0, err
-    assert not _differing(a, tree(tmp_path / "one")), "two threads and one thread differ"
+    one_thread = tree(tmp_path / "one")
+    manifests = [json.loads(files.pop("manifest.json")) for files in (a, one_thread)]
+    for manifest in manifests:
+        del manifest["parameters"]["reconstruct"]["threads"]  # the setting itself, recorded as given
+    assert manifests[0] == manifests[1]
+    assert not _differing(a, one_thread), "two threads and one thread differ"
