@@ -166,9 +166,9 @@ class ReconstructionSettings(_Section):
     """Points in the neighbourhood that estimates a normal; default 10. More is smoother and slower."""
     normal_smoothing: int = Field(0, ge=0, le=20)
     """Smoothing iterations of the estimated normals; default 0. Smoothing calms noise, rounds edges."""
-    depth: int = Field(10, ge=5, le=16)
-    """Octree depth of screened Poisson; default 10 (the paper compares 8 to 14). Each step up doubles
-    the detail the surface can hold and about quadruples faces, time and memory."""
+    depth: int | Literal["auto"] = "auto"
+    """Octree depth of screened Poisson (the paper compares 8 to 14); default "auto": follows the point
+    density, about two faces per input point, 8 to 14. Deeper: more faces and time, no more detail."""
     full_depth: int = Field(5, ge=2, le=12)
     """Depth up to which the octree is complete; default 5. Higher fills empty space at a cost in time."""
     samples_per_node: float = Field(1.5, gt=0, le=50)
@@ -191,12 +191,19 @@ class ReconstructionSettings(_Section):
     min_points: int = Field(100, ge=4)
     """A cloud with fewer points is refused as input; default 100."""
     threads: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
-    """Threads for Poisson; default every core. Use 1 on a machine whose cores are shared with other
-    work (more threads than free cores is slower than one)."""
+    """Threads for Poisson (default: every core). The surface is the same for any count; fewer threads
+    leave cores to other work."""
+
+    @field_validator("depth", mode="wrap")
+    @classmethod
+    def _depth(cls, value, handler):
+        if value != "auto" and (isinstance(value, bool) or not isinstance(value, int) or not 5 <= value <= 16):
+            raise ValueError('an octree depth from 5 to 16, or "auto"')
+        return value
 
     @model_validator(mode="after")
     def _depths(self) -> ReconstructionSettings:
-        if self.full_depth > self.depth:
+        if self.depth != "auto" and self.full_depth > self.depth:
             raise ValueError("full_depth: must not exceed depth")
         return self
 

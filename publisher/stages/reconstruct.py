@@ -8,6 +8,7 @@ that trimming leaves behind.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,11 +17,21 @@ from scipy.spatial import cKDTree
 
 from ..config import ReconstructionSettings as Reconstruction
 from ..errors import InputError, StageError
-from ..meshlab import from_pymeshlab, meshset, to_pymeshlab
+from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, to_pymeshlab, vertex_normals
 from ..model import Mesh
 
 __all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
-           "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction"]
+           "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
+           "ideal_depth", "depth_for_density", "trial_faces"]
+
+
+DEPTH_OFFSET = 1.0
+"""Octree levels between the depth whose cells match the point spacing and the depth whose trimmed
+surface has about two faces per input point, as a closed surface through N well-spread samples has
+(calibrated on generated and shared clouds: benchmarks/reconstruction.py --faces)."""
+
+DEPTHS = (8, 14)
+"""The depths :func:`depth_for_density` chooses from (the paper's comparison)."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +65,44 @@ def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int =
     return float(np.median(d[:, 1]))
 
 
+def ideal_depth(extent: float, spacing: float) -> float:
+    """The fractional octree depth whose trimmed surface has about two faces per input point.
+
+    extent : largest side of the bounding box; spacing : median nearest-neighbour distance. Poisson's
+    cube is about the extent across and its cells halve with each level, so faces per point grow up to
+    fourfold per level (less where the octree runs out of points: samples_per_node).
+    """
+    return math.log2(extent / spacing) - DEPTH_OFFSET
+
+
+def depth_for_density(extent: float, spacing: float) -> int:
+    """The depth in :data:`DEPTHS` nearest :func:`ideal_depth` (10 without a spacing)."""
+    if spacing <= 0 or extent <= 0:
+        return 10
+    return int(min(DEPTHS[1], max(DEPTHS[0], round(ideal_depth(extent, spacing)))))
+
+
+def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int = 10_000) -> int:
+    """Faces of the trimmed surface of ``cloud`` at ``depth``, from a trial reconstruction of a subsample.
+
+    Each octree level fewer is matched by a quarter of the points (the cells per point stay the same),
+    so the trial reconstructs about ``points`` points (a seeded random choice) at a shallower depth and
+    its faces are multiplied by four per level.
+    """
+    levels = 0
+    while cloud.n_vertices / 4 ** (levels + 1) >= points and depth - levels > 5:
+        levels += 1
+    if levels:
+        rng = np.random.default_rng(0)
+        keep = np.sort(rng.choice(cloud.n_vertices, cloud.n_vertices // 4 ** levels, replace=False))
+        normals = None if cloud.normals is None else cloud.normals[keep]
+        cloud = Mesh(cloud.vertices[keep], normals=normals)
+    trial = settings.model_copy(update={"depth": depth - levels, "min_points": 4,
+                                        "full_depth": min(settings.full_depth, depth - levels)})
+    surface, _ = reconstruct(cloud.with_(colors=None), trial)
+    return surface.n_faces * 4 ** levels
+
+
 def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
     """Normals for a cloud: kept from the input or estimated (MeshLab's PCA + consistent orientation).
 
@@ -76,12 +125,22 @@ def estimate_normals(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, str]:
     return cloud.with_(normals=normals.astype(np.float32)), "estimated"
 
 
-def poisson(cloud: Mesh, settings: Reconstruction) -> Mesh:
-    """Screened Poisson surface of an oriented cloud (MeshLab), without colour."""
+def poisson(cloud: Mesh, settings: Reconstruction, depth: int | None = None) -> Mesh:
+    """Screened Poisson surface of an oriented cloud (MeshLab), without colour, the same for any threads.
+
+    MeshLab's solver runs in ``settings.threads`` threads: its vertices come out in an order that
+    follows the scheduling, and a few positions differ in their last bits with the thread count. The
+    positions are snapped to a fine grid, the vertices and faces put in a canonical order and the
+    normals recomputed from the faces (:mod:`publisher.meshlab`).
+    depth : the octree depth, instead of ``settings.depth`` (required when that is "auto")
+    """
+    depth = settings.depth if depth is None else depth
+    if depth == "auto":
+        raise ValueError('poisson: give the depth when settings.depth is "auto"')
     ms = meshset(cloud.with_(colors=None))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
-            depth=settings.depth, fulldepth=settings.full_depth, samplespernode=settings.samples_per_node,
+            depth=depth, fulldepth=min(settings.full_depth, depth), samplespernode=settings.samples_per_node,
             pointweight=settings.point_weight, preclean=True, threads=settings.threads)
     except pymeshlab.PyMeshLabException as exc:
         raise StageError(f"screened Poisson failed: {exc}", where="reconstruct") from None
@@ -89,7 +148,8 @@ def poisson(cloud: Mesh, settings: Reconstruction) -> Mesh:
     if surface.n_faces == 0:
         raise StageError("screened Poisson produced no surface (are the normals consistent?)",
                          where="reconstruct")
-    return surface
+    surface = canonical_order(snap_positions(surface.with_(normals=None)))
+    return surface.with_(normals=vertex_normals(surface.vertices, surface.faces))
 
 
 def _largest_components(faces: np.ndarray, n_vertices: int, min_faces: int) -> np.ndarray:
@@ -208,9 +268,12 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
         raise InputError(f"a point cloud of {cloud.n_vertices} points is too small to reconstruct "
                          f"(at least {settings.min_points} needed)", where="vertices")
     cloud, normals_origin = estimate_normals(cloud, settings)
-    surface = poisson(cloud, settings)
     tree = cKDTree(cloud.vertices)
     spacing = point_spacing(cloud.vertices, tree)
+    depth = settings.depth
+    if depth == "auto":
+        depth = depth_for_density(float(np.ptp(cloud.vertices, axis=0).max()), spacing)
+    surface = poisson(cloud, settings, depth)
     diagonal = cloud.diagonal()
     # the accepted distance follows the local density (sparse areas are not holed), between the
     # median spacing and three times it, and never more than trim_max_fraction of the diagonal
@@ -222,7 +285,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
         surface = trim(surface, tree, threshold, settings.min_component_fraction)
     surface = transfer_colours(surface, cloud)
     report = ReconstructionReport(
-        points=cloud.n_vertices, normals=normals_origin, depth=settings.depth, spacing=spacing,
+        points=cloud.n_vertices, normals=normals_origin, depth=depth, spacing=spacing,
         trim_distance=distance if settings.trim else float("inf"), poisson_faces=poisson_faces,
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal))
