@@ -16,7 +16,6 @@ and tower stand along +Y (its SCANS entry says z, which lays the church on its s
 
 from __future__ import annotations
 
-import itertools
 import os
 import sys
 import time
@@ -30,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 
 from publisher.ingest import read_scan
 from publisher.model import Mesh
-from publisher.orientation import AXES, CONFIDENT, estimate_up_axis, format_convention
+from publisher.orientation import AXES, CONFIDENT, axis_rotations, estimate_up_axis, format_convention
 from publisher.synthetic import fluted_column
 
 SHARED = Path(os.environ.get("SHARED_DATA", ROOT.parent / "shared" / "data"))
@@ -43,18 +42,6 @@ SCANS = [
     ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", "y"),
     ("church (cloud)", "church_pointcloud/pc.ply", "y"),
 ]
-
-
-def rotations() -> list[np.ndarray]:
-    """The 24 proper rotations that map axes onto axes, each (3, 3) float64, the identity first."""
-    out = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1, -1), repeat=3):
-            r = np.zeros((3, 3))
-            r[np.arange(3), perm] = signs
-            if np.linalg.det(r) > 0:
-                out.append(r)
-    return out
 
 
 def rotate(mesh: Mesh, r: np.ndarray) -> Mesh:
@@ -75,7 +62,7 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
     """Estimate every rotation of ``mesh``: the row of the table."""
     hits = fallbacks = wrong_sure = convention = 0
     confidences, seconds, misses = [], [], []
-    for r in rotations():
+    for r in axis_rotations():
         truth = rotated_axis(up, r)
         turned = rotate(mesh, r)
         start = time.process_time()

@@ -23,6 +23,7 @@ faces takes a fraction of a second.
 
 from __future__ import annotations
 
+import itertools
 import re
 import warnings
 from collections.abc import Sequence
@@ -40,8 +41,8 @@ if TYPE_CHECKING:
     from .config import Project
     from .model import Scan
 
-__all__ = ["AXES", "CONFIDENT", "UpEstimate", "estimate_up_axis", "format_convention", "read_header_hints",
-           "resolve_up_axis"]
+__all__ = ["AXES", "CONFIDENT", "UpEstimate", "axis_rotations", "estimate_up_axis", "format_convention",
+           "read_header_hints", "resolve_up_axis"]
 
 AXES = ("x", "y", "z", "-x", "-y", "-z")
 """The signed axes, in the order of every (6,) score array."""
@@ -92,6 +93,19 @@ class UpEstimate:
                f"confidence {self.confidence:.2f})" if self.fallback
                else f"{self.axis} (confidence {self.confidence:.2f})")
         return f"up axis {how}: {'; '.join(self.cues) or 'no cue'}"
+
+
+def axis_rotations() -> list[np.ndarray]:
+    """The 24 proper rotations that map axes onto axes (the ways a scan can be turned by quarter turns),
+    each (3, 3) float64, the identity first."""
+    out = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1, -1), repeat=3):
+            r = np.zeros((3, 3))
+            r[np.arange(3), perm] = signs
+            if np.linalg.det(r) > 0:
+                out.append(r)
+    return out
 
 
 def format_convention(format_hint: str | None) -> str:

@@ -3,7 +3,6 @@ file's hints, and what ``up_axis = "auto"`` resolves to."""
 
 from __future__ import annotations
 
-import itertools
 import warnings
 
 import numpy as np
@@ -13,23 +12,11 @@ from publisher.config import Project
 from publisher.errors import PublisherWarning
 from publisher.ingest import read_scan
 from publisher.model import Mesh, Scan
-from publisher.orientation import AXES, estimate_up_axis, hint_cues, read_header_hints, resolve_up_axis
+from publisher.orientation import AXES, axis_rotations, estimate_up_axis, hint_cues, read_header_hints, resolve_up_axis
 from publisher.render import up_vector
 from tests.conftest import shared_scan
 
 _DIRECTIONS = np.concatenate([np.eye(3), -np.eye(3)])
-
-
-def rotations() -> list[np.ndarray]:
-    """The 24 proper axis-aligned rotations, (3, 3) each."""
-    out = []
-    for perm in itertools.permutations(range(3)):
-        for signs in itertools.product((1, -1), repeat=3):
-            r = np.zeros((3, 3))
-            r[np.arange(3), perm] = signs
-            if np.linalg.det(r) > 0:
-                out.append(r)
-    return out
 
 
 def turned(mesh: Mesh, r: np.ndarray) -> Mesh:
@@ -76,7 +63,7 @@ STATUE = [(1.0, 0.0), (1.0, 0.15), (0.7, 0.2), (0.55, 0.5), (0.5, 1.2), (0.6, 1.
 @pytest.mark.parametrize("cap", [False, True], ids=["open underneath", "flat closed base"])
 def test_generated_statue_every_way(cap):
     statue = lathe(STATUE, bottom_cap=cap)
-    for r in rotations():
+    for r in axis_rotations():
         estimate = estimate_up_axis(turned(statue, r), "ply")
         assert estimate.axis == turned_axis("z", r), (r.tolist(), estimate)
         assert not estimate.fallback and estimate.confidence >= 0.5, estimate
@@ -131,9 +118,9 @@ def _project(up_axis: str | None = None) -> Project:
 
 def test_resolve_auto():
     assert _project().up_axis == "auto"                      # the default
-    statue = turned(lathe(STATUE), rotations()[5])
+    statue = turned(lathe(STATUE), axis_rotations()[5])
     scan = Scan(mesh=statue, origin=np.zeros(3), sources=(), format="ply")
-    assert resolve_up_axis(_project(), statue, scan).up_axis == turned_axis("z", rotations()[5])
+    assert resolve_up_axis(_project(), statue, scan).up_axis == turned_axis("z", axis_rotations()[5])
     assert resolve_up_axis(_project("-y"), statue, scan).up_axis == "-y"  # a fixed axis is kept
 
 
@@ -159,7 +146,7 @@ def test_shared_scans_every_way():
     hits = cases = 0
     for relative, up in SHARED:
         scan = read_scan(shared_scan(relative))
-        for r in rotations():
+        for r in axis_rotations():
             estimate = estimate_up_axis(turned(scan.mesh, r), scan.format)
             truth = turned_axis(up, r)
             assert estimate.axis == truth or estimate.fallback, (relative, r.tolist(), estimate)
@@ -175,7 +162,7 @@ def test_build_with_auto_records_the_estimated_axis(tmp_path):
     from publisher.ingest import write_ply
     from tests.conftest import cli
 
-    r = rotations()[7]
+    r = axis_rotations()[7]
     truth = turned_axis("z", r)
     scan = tmp_path / "statue.ply"
     scan.write_bytes(write_ply(turned(lathe(STATUE), r)))
@@ -196,7 +183,7 @@ def test_init_writes_the_estimate_and_why(tmp_path):
     from publisher.ingest import write_ply
     from tests.conftest import cli
 
-    r = rotations()[13]
+    r = axis_rotations()[13]
     scan = tmp_path / "statue.ply"
     scan.write_bytes(write_ply(turned(lathe(STATUE), r)))
     result = cli("init", scan, "-o", tmp_path / "publisher.toml")
