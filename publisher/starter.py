@@ -57,7 +57,7 @@ def expected_faces(cloud_path: Path, depth: int) -> int:
     reconstruction of a subsample: :func:`publisher.stages.reconstruct.trial_faces`)."""
     from .ingest import read_scan
 
-    return trial_faces(read_scan(cloud_path).mesh, Reconstruction(), depth)
+    return trial_faces(read_scan(cloud_path).mesh, ReconstructionSettings(), depth)
 
 
 UNITS_BY_FORMAT = {"gltf": "m", "e57": "m"}
