@@ -244,13 +244,13 @@ def main() -> None:
             continue
         pub = publication_of(name, mesh, up, {})
         ply = pub.deviation[0].ply_bytes
-        native, t_native = timed(lambda: build_pdf(pub, "native"))
+        native, t_native = timed(lambda pub=pub: build_pdf(pub, "native"))
         doc = native.document
         ours_u3d = doc.model.flate_size
         tex_times = {}
         for program in programs:
             p2 = publication_of(name, mesh, up, {"tex_engine": program})
-            _, tex_times[program] = timed(lambda: build_pdf(p2, "latex"))
+            _, tex_times[program] = timed(lambda p2=p2: build_pdf(p2, "latex"))
         ml_pdf = ml_u3d = None
         if not args.no_meshlab:
             data = meshlab_u3d(pub.lods[0].mesh, tmp, env)
@@ -274,7 +274,7 @@ def main() -> None:
     print(f"\n{'scan':16} {'faces':>7} {'verts':>7} {'colour':>7} | {'ply kB':>8} | {'ours PDF':>8} {'/ply':>6} "
           f"{'u3d':>8} {'/ply':>6} | {'ml PDF':>8} {'/ply':>6} {'ml u3d':>8} | {'vs ml':>6}")
     for name, m, n, colour, ply, ours, ours_u3d, ml_pdf, ml_u3d in rows:
-        r = lambda x: f"{x / ply:6.2f}" if x else f"{'-':>6}"  # noqa: E731
+        r = lambda x, ply=ply: f"{x / ply:6.2f}" if x else f"{'-':>6}"  # noqa: E731
         vs = f"{ours / ml_pdf:6.2f}" if ml_pdf else f"{'-':>6}"
         print(f"{name:16} {m:7d} {n:7d} {colour:>7} | {kb(ply)} | {kb(ours)} {r(ours)} {kb(ours_u3d)} {r(ours_u3d)} | "
               f"{kb(ml_pdf)} {r(ml_pdf)} {kb(ml_u3d)} | {vs}")

@@ -79,7 +79,7 @@ def price_table(rows):
     print("\n## Price of crack-free segment borders: mean deviation at equal face count")
     print(f"{'scan':<13} {'segments':>8} {'level':>6} {'faces':>9} {'border v':>9} {'crack-free':>11} "
           f"{'plain':>11} {'ratio':>6} {'time s':>7} {'plain s':>7}")
-    for name, mesh, up in rows:
+    for name, mesh, _up in rows:
         if name == "column":
             bands = [{"id": "base", "name": "Base", "rule": {"kind": "band", "max": 0.3}},
                      {"id": "shaft", "name": "Shaft", "rule": {"kind": "band", "min": 0.3, "max": 2.62}},

@@ -137,25 +137,29 @@ def textured_rows(tmp: Path, env: dict) -> None:
     print(f"{'textured mesh':22} {'faces':>7} {'step':>9} | {'base f/s':>9} {'pieces f/s':>10} {'pml s':>6} {'vs pml':>7} |"
           f" {'base':>9} {'prog 2^-14':>11} {'pieces':>9} {'prog 2^-13':>11} {'ratio':>6}")
     for name, mesh in textured_meshes():
-        m = len(mesh.faces)
-        diag = float(np.linalg.norm(mesh.positions.max(axis=0) - mesh.positions.min(axis=0)))
-        step = 2.0 ** np.floor(np.log2(diag / 2**14))  # the PDF's position_step auto
-        scene = lambda mm: u3d.Scene((u3d.Model("scan", mm, "s"),), (u3d.Shader("s", "m"),), (u3d.Material("m"),))  # noqa: E731
-        base = lambda: u3d.encode(scene(layout.snap_positions(mesh, step)))  # noqa: E731
-        prog = lambda uv_step: u3d.encode(scene(mesh), progressive=u3d.Progressive(step, uv_step))  # noqa: E731
-        pieces = lambda: encode_pieces(dict(positions=mesh.positions, faces=mesh.faces), lambda _: mesh,  # noqa: E731
-                                       normals=False, progressive=u3d.Progressive(step))
-        base_s, pieces_s = best_time(base), best_time(pieces)
-        pml = pymeshlab_save(dict(positions=mesh.positions, faces=mesh.faces), tmp, env)  # its geometry-only save
-        ps = f"{pml['seconds']:6.2f} {pml['seconds'] / pieces_s:6.0f}x" if pml else f"{'-':>6} {'-':>7}"
-        sizes = [len(zlib.compress(d, 6)) for d in (base(), prog(2.0**-14), pieces(), prog(2.0**-13))]
-        print(f"{name:22} {m:7d} {step:9.2e} | {m / base_s:9.0f} {m / pieces_s:10.0f} {ps} | {sizes[0]:9d} {sizes[1]:11d}"
-              f" {sizes[2]:9d} {sizes[3]:11d} {sizes[0] / sizes[2]:5.2f}x")
+        print(textured_row(name, mesh, tmp, env))
     print("f/s: faces per second, the base mesh (snapped to the step) and 'pieces' (progressive, UVs on 2^-14, cut into"
           " models of < 0x3FFF vertices as the PDF builder does, on every core); 'pml s' is pymeshlab's save of the same"
           " mesh without UVs (a lower bound on a textured save); sizes: zlib level 6 bytes of the whole U3D file (no"
           " texture image); ratio: base / pieces\n")
 
+
+def textured_row(name: str, mesh: u3d.Mesh, tmp: Path, env: dict) -> str:
+    """One line of the textured table: ``mesh`` encoded as the base mesh, progressive and in pieces."""
+    m = len(mesh.faces)
+    diag = float(np.linalg.norm(mesh.positions.max(axis=0) - mesh.positions.min(axis=0)))
+    step = 2.0 ** np.floor(np.log2(diag / 2**14))  # the PDF's position_step auto
+    scene = lambda mm: u3d.Scene((u3d.Model("scan", mm, "s"),), (u3d.Shader("s", "m"),), (u3d.Material("m"),))  # noqa: E731
+    base = lambda: u3d.encode(scene(layout.snap_positions(mesh, step)))  # noqa: E731
+    prog = lambda uv_step: u3d.encode(scene(mesh), progressive=u3d.Progressive(step, uv_step))  # noqa: E731
+    pieces = lambda: encode_pieces(dict(positions=mesh.positions, faces=mesh.faces), lambda _: mesh,  # noqa: E731
+                                   normals=False, progressive=u3d.Progressive(step))
+    base_s, pieces_s = best_time(base), best_time(pieces)
+    pml = pymeshlab_save(dict(positions=mesh.positions, faces=mesh.faces), tmp, env)  # its geometry-only save
+    ps = f"{pml['seconds']:6.2f} {pml['seconds'] / pieces_s:6.0f}x" if pml else f"{'-':>6} {'-':>7}"
+    sizes = [len(zlib.compress(d, 6)) for d in (base(), prog(2.0**-14), pieces(), prog(2.0**-13))]
+    return (f"{name:22} {m:7d} {step:9.2e} | {m / base_s:9.0f} {m / pieces_s:10.0f} {ps} | {sizes[0]:9d} {sizes[1]:11d}"
+            f" {sizes[2]:9d} {sizes[3]:11d} {sizes[0] / sizes[2]:5.2f}x")
 
 def best_time(fn, repeat: int = 3) -> float:
     times = []
@@ -191,6 +195,35 @@ def pymeshlab_save(a: dict, tmp: Path, env: dict) -> dict | None:
                 normals=decl.normal_count, colors=decl.diffuse_count)
 
 
+def measure(name: str, a: dict, tmp: Path, env: dict) -> tuple:
+    """One row of the main table: ``a`` encoded in every variant, timed, and saved by pymeshlab."""
+    m = len(a["faces"])
+    data, _ = encode_arrays(a)
+    seconds = best_time(lambda: encode_arrays(a))
+    pml = pymeshlab_save(a, tmp, env)
+    step = layout.power_of_two_step(pml["step"]) if pml else 2.0 ** -12
+    snap = lambda mesh: layout.snap_normals(layout.snap_positions(mesh, step))  # noqa: E731
+    pstep = pml["step"] if pml else step
+    prog = lambda s: encode_arrays(a, normals=False, progressive=u3d.Progressive(s))[0]  # noqa: E731
+    prog_pieces = lambda: encode_pieces(a, lambda mesh: mesh, normals=False,  # noqa: E731
+                                        progressive=u3d.Progressive(pstep))
+    prog_seconds = best_time(lambda: prog(pstep))
+    pieces_seconds = best_time(prog_pieces)
+    variants = {
+        "default": data,
+        "snap": encode_arrays(a, snap)[0],
+        "snap+order": encode_arrays(a, lambda mesh: layout.first_use_order(snap(mesh)))[0],
+        "snap-normals": encode_arrays(a, snap, normals=False)[0],
+        "plain": encode_arrays(a, snap, no_compression=True)[0],
+        "pieces": encode_pieces(a, snap),
+        "pieces-normals": encode_pieces(a, snap, normals=False),
+        "progressive": prog(pstep),
+        "prog-p2": prog(step),
+        "prog-pieces": prog_pieces(),
+    }
+    sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
+    return name, m, seconds, pml, step, len(data), sizes, prog_seconds, pieces_seconds
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a 80k-face synthetic mesh instead of 400k")
@@ -203,42 +236,15 @@ def main() -> None:
     textured_rows(tmp, env)
     if args.textured:
         return
-    rows = []
-    for name, a in meshes(args.quick):
-        m = len(a["faces"])
-        data, _ = encode_arrays(a)
-        seconds = best_time(lambda: encode_arrays(a))
-        pml = pymeshlab_save(a, tmp, env)
-        step = layout.power_of_two_step(pml["step"]) if pml else 2.0 ** -12
-        snap = lambda mesh: layout.snap_normals(layout.snap_positions(mesh, step))  # noqa: E731
-        pstep = pml["step"] if pml else step
-        prog = lambda s: encode_arrays(a, normals=False, progressive=u3d.Progressive(s))[0]  # noqa: E731
-        prog_pieces = lambda: encode_pieces(a, lambda mesh: mesh, normals=False,  # noqa: E731
-                                            progressive=u3d.Progressive(pstep))
-        prog_seconds = best_time(lambda: prog(pstep))
-        pieces_seconds = best_time(prog_pieces)
-        variants = {
-            "default": data,
-            "snap": encode_arrays(a, snap)[0],
-            "snap+order": encode_arrays(a, lambda mesh: layout.first_use_order(snap(mesh)))[0],
-            "snap-normals": encode_arrays(a, snap, normals=False)[0],
-            "plain": encode_arrays(a, snap, no_compression=True)[0],
-            "pieces": encode_pieces(a, snap),
-            "pieces-normals": encode_pieces(a, snap, normals=False),
-            "progressive": prog(pstep),
-            "prog-p2": prog(step),
-            "prog-pieces": prog_pieces(),
-        }
-        sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
-        rows.append((name, m, seconds, pml, step, len(data), sizes, prog_seconds, pieces_seconds))
+    rows = [measure(name, a, tmp, env) for name, a in meshes(args.quick)]
     print(f"{'mesh':26} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
           f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} {'vs pml':>7} | {'pml flate':>9} (n,c) | "
           + " ".join(f"{k:>12}" for k in rows[0][6]))
-    for name, m, seconds, pml, step, raw, sizes, prog_seconds, pieces_seconds in rows:
+    for name, m, seconds, pml, step, _raw, sizes, prog_seconds, pieces_seconds in rows:
         ps = f"{pml['seconds']:7.2f} {pml['seconds'] / seconds:7.0f}x" if pml else f"{'failed':>7} {'-':>8}"
         pf = f"{pml['flate']:9d} ({pml['normals']},{pml['colors']})" if pml else f"{'-':>9} (-,-)"
         pv = f"{pml['seconds'] / pieces_seconds:6.0f}x" if pml else f"{'-':>7}"
-        ratio = lambda s: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
+        ratio = lambda s, pml=pml: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
         print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
               f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} {pv} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
     print("\nsizes: zlib level 6 bytes, and the ratio to pymeshlab's; (n,c) = normal and colour counts in"

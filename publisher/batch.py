@@ -251,7 +251,8 @@ def _on_dask(scheduler: str, jobs, report) -> list[BatchItem]:
     try:
         from distributed import Client, as_completed
     except ImportError:  # pragma: no cover - a declared dependency
-        raise ConfigError("needs the cluster extra (pip install 'heritage-publisher[cluster]')", where="--scheduler")
+        raise ConfigError("needs the cluster extra (pip install 'heritage-publisher[cluster]')",
+                          where="--scheduler") from None
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError) as exc:

@@ -108,7 +108,7 @@ def ransac_planes(mesh: Mesh, *, max_planes: int = 8, distance: float = 0.01, ma
     free = np.ones(mesh.n_faces, bool)
     total = area.sum()
     pairs = face_adjacency(mesh)
-    for index in range(max_planes):
+    for _index in range(max_planes):
         candidates = np.flatnonzero(free)
         if len(candidates) < 3:
             break

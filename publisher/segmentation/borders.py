@@ -174,7 +174,6 @@ def simplify_borders(mesh: Mesh, keep: int) -> Mesh:
     is_border[border] = True
     touch = is_border[mesh.faces].any(axis=1)
     faces, labels = mesh.faces[touch], mesh.labels[touch]
-    uvs = None if mesh.uvs is None else mesh.uvs[touch]
     remaining = len(border)
     for _ in range(64):
         if remaining <= keep:

@@ -75,8 +75,8 @@ def unwrap(mesh: Mesh, *, resolution: int = 2048, padding: int = 4,
     positions = np.ascontiguousarray(mesh.vertices - mesh.vertices.mean(axis=0), np.float32)
     indices = np.ascontiguousarray(mesh.faces, np.uint32)
     texels_per_unit = resolution * math.sqrt(_FIRST_GUESS_UTILISATION / area)
-    tried: list[tuple[float, int]] = []
-    for attempt in range(_MAX_PASSES):
+    tried: list[tuple[float, int]] = []  # (texels per unit, side) of every pass that packed too large
+    for _ in range(_MAX_PASSES):
         chart, pack = _options(mesh, max_chart_area_fraction, max_chart_faces, max_iterations, padding,
                                texels_per_unit)
         atlas = xatlas.Atlas()
@@ -107,6 +107,6 @@ def unwrap(mesh: Mesh, *, resolution: int = 2048, padding: int = 4,
         raise StageError("xatlas reordered the faces or corners; cannot map UVs back")
     if stats is not None:
         stats.update(charts=int(atlas.chart_count), utilization=float(atlas.utilization),
-                     atlas_size=[int(atlas.width), int(atlas.height)], passes=attempt + 1,
+                     atlas_size=[int(atlas.width), int(atlas.height)], passes=len(tried) + 1,
                      texels_per_unit=float(texels_per_unit), seam_vertices=int(len(vmapping) - mesh.n_vertices))
     return mesh.with_(uvs=wedge.astype(np.float32), texture=Texture(np.zeros((1, 1, 3), np.uint8)))

@@ -72,10 +72,10 @@ def publication(mesh: Mesh | None = None, segments=SEGMENTS, **fields) -> Public
     dev = Deviation(0.0, 0.0, 0.0, 0.0, mesh.diagonal(), mesh.n_vertices)
     lods = (Lod("full", mesh, "original", {"faces": mesh.n_faces}, dev),
             Lod("d25", coarse, "quadric", {"ratio": 0.25}, Deviation(0.002, 0.003, 0.01, 0.001, mesh.diagonal(), 100)))
-    rows = tuple(DeviationRow(l.name, l.method, l.mesh.n_faces, l.mesh.n_vertices, 1000 + l.mesh.n_faces * 15,
-                              l.deviation.mean, l.deviation.rms, l.deviation.max, l.deviation.std,
-                              l.deviation.mean_rel, l.deviation.rms_rel, l.deviation.max_rel, l.deviation.std_rel,
-                              False) for l in lods)
+    rows = tuple(DeviationRow(lod.name, lod.method, lod.mesh.n_faces, lod.mesh.n_vertices, 1000 + lod.mesh.n_faces * 15,
+                              lod.deviation.mean, lod.deviation.rms, lod.deviation.max, lod.deviation.std,
+                              lod.deviation.mean_rel, lod.deviation.rms_rel, lod.deviation.max_rel,
+                              lod.deviation.std_rel, False) for lod in lods)
     return Publication(project=project(**fields), origin=np.zeros(3), segments=tuple(segments),
                        views=standard_views(mesh, "z"), lods=lods, deviation=rows,
                        software={"heritage-publisher": "test", "numpy": np.__version__})

@@ -76,7 +76,7 @@ def test_colours_follow_the_geometry(lods):
 
 
 def test_deviation_grows_as_faces_shrink(lods):
-    quadric = sorted((lod for lod in lods if lod.method != "remesh"), key=lambda l: -l.mesh.n_faces)
+    quadric = sorted((lod for lod in lods if lod.method != "remesh"), key=lambda lod: -lod.mesh.n_faces)
     means = [lod.deviation.mean for lod in quadric]
     assert means[0] == 0 and all(a <= b for a, b in zip(means, means[1:]))
     for lod in lods[1:]:

@@ -148,7 +148,7 @@ def _all_text(doc: Document):
     for f in (*doc.title_facts, *doc.acquisition, *doc.processing):
         parts += [f.label, f.value]
     for r in doc.segments:
-        parts += [r.name, r.description, r.material, r.period, *(l.label for l in r.links)]
+        parts += [r.name, r.description, r.material, r.period, *(link.label for link in r.links)]
     return "".join(parts)
 
 
