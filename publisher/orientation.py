@@ -291,7 +291,8 @@ def resolve_up_axis(project: Project, mesh: Mesh, scan: Scan) -> Project:
     if project.up_axis != "auto":
         return project
     # a cloud is judged as read (as `publisher init` sees it), not by its reconstruction's trimmed edges
-    estimate = estimate_up_axis(scan.mesh if scan.mesh.is_point_cloud else mesh, scan.format, read_header_hints(scan.sources[0]) if scan.sources else (),
+    hints = read_header_hints(scan.sources[0]) if scan.sources else ()
+    estimate = estimate_up_axis(scan.mesh if scan.mesh.is_point_cloud else mesh, scan.format, hints,
                                 georeferenced=bool(np.any(scan.origin)))
     if estimate.fallback:
         warnings.warn(f"{scan.sources[0] if scan.sources else 'scan'}: up_axis = \"auto\": {estimate.summary()}; "

@@ -48,7 +48,8 @@ def read_e57(path: Path) -> MeshArrays:
             xyz.append(np.stack([data[f"cartesian{a}"] for a in "XYZ"], axis=1).astype(np.float64))
             if all(c in data for c in ("colorRed", "colorGreen", "colorBlue")):
                 scale = 255.0 / _colour_max(header, data)
-                chans = [np.rint(np.asarray(data[c], np.float64) * scale) for c in ("colorRed", "colorGreen", "colorBlue")]
+                chans = [np.rint(np.asarray(data[c], np.float64) * scale)
+                         for c in ("colorRed", "colorGreen", "colorBlue")]
                 rgb.append(np.clip(np.stack(chans, axis=1), 0, 255).astype(np.uint8))
             if "intensity" in data:
                 intensity.append(np.asarray(data["intensity"], np.float32))

@@ -220,7 +220,8 @@ def read_obj(path: Path) -> MeshArrays:
     plain = ~np.isin(group_of_line, list(maps))
     uvs = np.where(plain[:, None, None], np.float32(0.5), uvs)
     out.texture, out.uvs = pack_atlas(atlas_items, uvs, group, path=path)
-    warn(f"{path}: {len(atlas_items)} material images packed into one {out.texture.size[0]}x{out.texture.size[1]} atlas")
+    width, height = out.texture.size
+    warn(f"{path}: {len(atlas_items)} material images packed into one {width}x{height} atlas")
     return out
 
 

@@ -195,7 +195,8 @@ def _read_ascii(data: bytes, header: Header, path: Path) -> dict[str, Columns]:
         if len(extra):
             r = int(extra[0])
             raise InputError(
-                f"row {r} (line {table.lines[row0 + r]}) has {counts[r]} values, expected {int(counts[r] - end[r] + pos[r])}",
+                f"row {r} (line {table.lines[row0 + r]}) has {counts[r]} values,"
+                f" expected {int(counts[r] - end[r] + pos[r])}",
                 path=path,
                 where=f"element {element.name}",
             )
@@ -399,7 +400,8 @@ def read_ply(path: Path) -> MeshArrays:
             out.uvs = fan_triangulate(values.astype(np.float32).reshape(-1, 2), lengths)[0]
         elif name.lower() in LABEL_NAMES and isinstance(col, np.ndarray):
             if not np.array_equal(col, np.rint(col)):
-                raise InputError("segment labels must be whole numbers", path=path, where=f"element face, property {name}")
+                raise InputError("segment labels must be whole numbers", path=path,
+                                 where=f"element face, property {name}")
             out.labels = col.astype(np.int32)[rows]
         else:
             dropped.append(name)
@@ -447,7 +449,8 @@ def write_ply(
         vfields += [("red", "u1"), ("green", "u1"), ("blue", "u1"), ("alpha", "u1")]
     inverse = {v: k for k, v in TYPES.items() if not k[-1].isdigit()}
     scalars = {
-        k: v for k, v in mesh.vertex_scalars.items() if v.ndim == 1 and v.dtype.str[1:] in inverse and k not in dict(vfields)
+        k: v for k, v in mesh.vertex_scalars.items()
+        if v.ndim == 1 and v.dtype.str[1:] in inverse and k not in dict(vfields)
     }
     vfields += [(k, v.dtype.str[1:]) for k, v in scalars.items()]
     vrec = np.zeros(n, [(k, order + t) for k, t in vfields])

@@ -4,8 +4,8 @@ self-contained file) and ``<id>-email.zip`` (that file, zipped for e-mail gatewa
 Every level the page carries is a quantised GLB with one node per segment, its geometry compressed with
 meshopt or Draco (``html.codec``; a Draco page also carries Draco's decoder), put in the page as text
 (raw gzip bytes in the single file, a windows-1252 page: see :mod:`.octets`; base64 in the folder's
-model.js); the viewer (three.js bundled by
-esbuild, ``templates/html/src``) unpacks it in memory. The page makes no network request: a Content-Security-Policy forbids them.
+model.js); the viewer (three.js bundled by esbuild, ``templates/html/src``) unpacks it in memory. The page
+makes no network request: a Content-Security-Policy forbids them.
 """
 
 from __future__ import annotations

@@ -23,8 +23,8 @@ __all__ = ["GlbPart", "read_glb"]
 @dataclass(frozen=True, eq=False)
 class GlbPart:
     """One segment node: vertices (n, 3) float64 in scan units, faces (m, 3) int64, normals (n, 3)
-    float32 (None when the level leaves them to the viewer: html.normals = "computed"), colors (n, 3) uint8 or None, uvs (n, 2)
-    float32 (glTF orientation) or None."""
+    float32 (None when the level leaves them to the viewer: html.normals = "computed"), colors (n, 3)
+    uint8 or None, uvs (n, 2) float32 (glTF orientation) or None."""
 
     id: str
     vertices: np.ndarray

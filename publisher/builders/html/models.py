@@ -104,8 +104,8 @@ def encode_texture(texture: Texture, size: int, quality: int) -> GlbTexture:
 
 def encode_lod(lod: Lod, segments: tuple[Segment, ...], settings: HtmlSettings, codec: str = "meshopt") -> bytes:
     """The GLB of one level: a node per segment named by its id, ``codec`` "meshopt"
-    (:func:`.meshopt_glb.encode_meshopt_glb`) or "draco" (:func:`.draco_glb.encode_draco_glb`), on the same position grid;
-    vertex normals only with ``settings.normals`` "stored"."""
+    (:func:`.meshopt_glb.encode_meshopt_glb`) or "draco" (:func:`.draco_glb.encode_draco_glb`), on the same
+    position grid; vertex normals only with ``settings.normals`` "stored"."""
     if codec not in CODECS:
         raise ValueError(f"unknown codec {codec!r}")
     mesh = lod.mesh

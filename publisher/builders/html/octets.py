@@ -80,8 +80,8 @@ def marker(index: int) -> str:
 def page_bytes(text: str, blocks: list[bytes]) -> bytes:
     """The windows-1252 bytes of a rendered page ``text`` whose raw blocks are still markers
     (``marker(i)`` for ``blocks[i]``, the already escaped bytes): every other character outside ASCII
-    as a character reference (C1 controls as U+FFFD's). ``text`` must carry non-ASCII only where references are read (HTML text
-    and attribute values): its JSON and scripts must be ASCII already."""
+    as a character reference (C1 controls as U+FFFD's). ``text`` must carry non-ASCII only where references
+    are read (HTML text and attribute values): its JSON and scripts must be ASCII already."""
     ascii_text = text.translate(_C1_CONTROLS).encode("ascii", "xmlcharrefreplace")
     pieces = _MARKER_RE.split(ascii_text)
     found = [int(i) for i in pieces[1::2]]

@@ -71,7 +71,8 @@ def choose_engine(settings: PdfSettings) -> tuple[str, str | None]:
     program = tex_program(settings.tex_engine)
     if program is None:
         if settings.engine == "latex":
-            raise StageError(f"pdf.engine is \"latex\" but no {'TeX program' if settings.tex_engine == 'auto' else settings.tex_engine}"
+            wanted = "TeX program" if settings.tex_engine == "auto" else settings.tex_engine
+            raise StageError(f"pdf.engine is \"latex\" but no {wanted}"
                              " with media9 is installed (kpsewhich media9.sty); use engine = \"native\" or \"auto\"",
                              where="pdf.engine")
         return "native", None

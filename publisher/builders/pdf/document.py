@@ -223,7 +223,8 @@ def _rights(publication: Publication, url: str) -> tuple[str, ...]:
 
 def _help(publication: Publication, settings: PdfSettings) -> tuple[tuple[str, ...], tuple[str, ...], str]:
     ident = publication.identifier
-    where = settings.html_location or f"html/index.html, {ident}.html (a single file) and {ident}-email.zip beside this PDF"
+    where = settings.html_location or (f"html/index.html, {ident}.html (a single file) and {ident}-email.zip"
+                                       " beside this PDF")
     steps = ("Open this file in Adobe Acrobat or Acrobat Reader on Windows or macOS.",
              "If a yellow bar says that 3D content has been disabled, choose Options > Trust this document "
              "always; or enable it for all files: Edit (macOS: Acrobat) > Preferences > 3D & Multimedia > "

@@ -127,7 +127,8 @@ def render_latex(doc: Document, program: str) -> tuple[dict[str, str], list[str]
     fallback = FALLBACK_NOTE if any(ord(c) not in coverage and not c.isspace() for c in _all_text(doc)) else ""
     context = dict(
         doc=doc, titles=PAGE_TITLES, unicode_fonts=font is not None, annot=Tex(ANNOT_LABEL),
-        font=None if font is None else dict(folder=_safe(font.folder, "font folder"), regular=_safe(font.regular.name, "font"),
+        font=None if font is None else dict(folder=_safe(font.folder, "font folder"),
+                                            regular=_safe(font.regular.name, "font"),
                                             bold=_safe(font.bold.name, "font"), italic=_safe(font.italic.name, "font"),
                                             bolditalic=_safe(font.bolditalic.name, "font")),
         width=Tex(f"{width_mm:.1f}mm"), height=Tex(f"{height_mm:.1f}mm"),
@@ -171,7 +172,8 @@ def compile_latex(files: dict[str, bytes | str], program: str, timeout: float) -
                                      stdin=subprocess.DEVNULL)
             except subprocess.TimeoutExpired:
                 raise StageError(f"{program} did not finish within {timeout:g} s", where="pdf") from None
-            log = (folder / "report.log").read_text("utf-8", errors="replace") if (folder / "report.log").exists() else ""
+            report_log = folder / "report.log"
+            log = report_log.read_text("utf-8", errors="replace") if report_log.exists() else ""
             if run.returncode != 0 or not (folder / "report.pdf").exists():
                 lines = [ln for ln in log.splitlines() if ln.startswith("!")] or log.splitlines()[-5:]
                 raise StageError(f"{program} failed: {' / '.join(lines[:3]) or run.returncode}", where="pdf")

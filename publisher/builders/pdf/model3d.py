@@ -156,8 +156,9 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
     step = position_step(mesh, settings)
     progressive = u3d.Progressive(step) if settings.mesh_encoding == "progressive" and step is not None else None
     shader = u3d.Shader(SHADER, MATERIAL, texture=TEXTURE if textured else None, vertex_colors=colors is not None)
-    material = u3d.Material(MATERIAL, ambient=(0.25, 0.25, 0.25), diffuse=(0.8, 0.8, 0.8) if colors is None and not textured
-                            else (1.0, 1.0, 1.0), specular=(0.02, 0.02, 0.02))
+    material = u3d.Material(MATERIAL, ambient=(0.25, 0.25, 0.25),
+                            diffuse=(0.8, 0.8, 0.8) if colors is None and not textured else (1.0, 1.0, 1.0),
+                            specular=(0.02, 0.02, 0.02))
     nodes: list = []
     parts: list[Part] = []
     n_progressive = 0

@@ -114,7 +114,8 @@ class _Writer:
         self.small_bold = ParagraphStyle("smallb", **{**base, "fontSize": 8.5, "leading": 10.5, "fontName": self.bold})
         self.link_style = ParagraphStyle("link", **{**base, "fontSize": 8.5, "leading": 10.5,
                                                      "textColor": colors.HexColor("#1f3f8f")})
-        self.h1 = ParagraphStyle("h1", **{**base, "fontName": self.bold, "fontSize": 22, "leading": 27, "spaceAfter": 8})
+        self.h1 = ParagraphStyle("h1", **{**base, "fontName": self.bold, "fontSize": 22, "leading": 27,
+                                          "spaceAfter": 8})
         self.h2 = ParagraphStyle("h2", **{**base, "fontName": self.bold, "fontSize": 14, "leading": 18, "spaceAfter": 6,
                                           "spaceBefore": 4})
         self.marks = _Marks()
@@ -136,7 +137,8 @@ class _Writer:
 
     def facts(self, facts) -> Table:
         rows = [[Paragraph(self.t(f.label), self.small_bold),
-                 self.a(f.url, f.value, self.small) if f.url else Paragraph(self.t(f.value), self.small)] for f in facts]
+                 self.a(f.url, f.value, self.small) if f.url else Paragraph(self.t(f.value), self.small)]
+                for f in facts]
         table = Table(rows, colWidths=[34 * mm, 138 * mm])
         table.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"), ("LEFTPADDING", (0, 0), (-1, -1), 0)]))
         return table
@@ -171,19 +173,22 @@ class _Writer:
 
     def segment_table(self) -> LongTable:
         d = self.doc
-        head = [Paragraph(self.t(h), self.small_bold) for h in ("", "Name", "Description", "Material, period", "Links", "View")]
+        head = [Paragraph(self.t(h), self.small_bold)
+                for h in ("", "Name", "Description", "Material, period", "Links", "View")]
         rows = [head, ["", _ViewLink(Paragraph(self.t("All"), self.link_style), d.all_view, self.marks),
                        Paragraph(self.t("The whole object"), self.small), "", "", ""]]
         for r in d.segments:
             name = (_ViewLink(Paragraph(self.t(r.name), self.link_style), r.only_view, self.marks) if r.only_view
                     else Paragraph(self.t(r.name), self.small))
-            ghost = _ViewLink(Paragraph(self.t("ghost"), self.link_style), r.ghost_view, self.marks) if r.ghost_view else ""
+            ghost = (_ViewLink(Paragraph(self.t("ghost"), self.link_style), r.ghost_view, self.marks) if r.ghost_view
+                     else "")
             material = "; ".join(x for x in (r.material, r.period) if x)
             links = [self.a(link.href, link.label) for link in r.links]
             rows.append([_Swatch(r.colour), name, Paragraph(self.t(r.description), self.small),
                          Paragraph(self.t(material), self.small), links or "", ghost])
         table = LongTable(rows, colWidths=[6 * mm, 34 * mm, 54 * mm, 32 * mm, 30 * mm, 16 * mm], repeatRows=1)
-        table.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"), ("LINEBELOW", (0, 0), (-1, 0), 0.5, colors.grey),
+        table.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"),
+                                   ("LINEBELOW", (0, 0), (-1, 0), 0.5, colors.grey),
                                    ("LEFTPADDING", (0, 0), (-1, -1), 2), ("TOPPADDING", (0, 0), (-1, -1), 3)]))
         return table
 
@@ -196,8 +201,8 @@ class _Writer:
         rows += [[Paragraph(self.t(c), tiny_r if a == "r" else tiny) for c, a in zip(r, t.align)] for r in t.rows]
         table = LongTable(rows, repeatRows=1, colWidths=[18 * mm, 16 * mm, 18 * mm, 18 * mm, 16 * mm, 16 * mm, 16 * mm,
                                                          16 * mm, 20 * mm, 14 * mm])
-        table.setStyle(TableStyle([("LINEBELOW", (0, 0), (-1, 0), 0.5, colors.grey), ("LEFTPADDING", (0, 0), (-1, -1), 2),
-                                   ("RIGHTPADDING", (0, 0), (-1, -1), 2)]))
+        table.setStyle(TableStyle([("LINEBELOW", (0, 0), (-1, 0), 0.5, colors.grey),
+                                   ("LEFTPADDING", (0, 0), (-1, -1), 2), ("RIGHTPADDING", (0, 0), (-1, -1), 2)]))
         return table
 
 

@@ -34,7 +34,8 @@ def view_dictionary(spec: ViewSpec, background, lighting: str) -> Dictionary:
         if n.opacity < 1:
             node.O = round(float(n.opacity), 4)
         nodes.append(node)
-    title = spec.title if spec.kind in ("all", "preset") else f"{'Only' if spec.kind == 'only' else 'Ghost'}: {spec.title}"
+    prefix = "Only" if spec.kind == "only" else "Ghost"
+    title = spec.title if spec.kind in ("all", "preset") else f"{prefix}: {spec.title}"
     return Dictionary(
         Type=Name("/3DView"), XN=String(title), IN=String(spec.name), MS=Name.M,
         C2W=Array([round(v, 9) for v in spec.camera.c2w]), CO=round(spec.camera.orbit, 9),
@@ -53,8 +54,9 @@ def poster_form(pdf: pikepdf.Pdf, jpeg: bytes, pixels: tuple[int, int], size: tu
                                   ColorSpace=Name.DeviceRGB, BitsPerComponent=8))
     w, h = size
     form = pikepdf.Stream(pdf, f"q {w:.3f} 0 0 {h:.3f} 0 0 cm /Poster Do Q".encode())
-    form.stream_dict.update(Dictionary(Type=Name.XObject, Subtype=Name.Form, BBox=Array([0, 0, round(w, 3), round(h, 3)]),
-                                 Resources=Dictionary(XObject=Dictionary(Poster=image))))
+    form.stream_dict.update(Dictionary(Type=Name.XObject, Subtype=Name.Form,
+                                       BBox=Array([0, 0, round(w, 3), round(h, 3)]),
+                                       Resources=Dictionary(XObject=Dictionary(Poster=image))))
     return form
 
 
