@@ -14,8 +14,9 @@ For the sample column (generated, reconstructed at depth 10) and every shared sc
 - in-page timings for both pages (performance.now() in headless Chromium, SwiftShader; median of
   ``--repeats`` page loads): unpack (raw block to bytes + gunzip) and decode (the viewer's GLB reader
   with MeshoptDecoder, or with our main-thread Draco decoder; vertex normals computed when the level
-  carries none, html.normals = "computed", shown on their own too) per level, Draco's one-off decoder start (unpack the wasm and
-  wrapper, instantiate), and time to first frame (target: a 400k-triangle level decoded in at most 50 ms).
+  carries none, html.normals = "computed", shown on their own too) per level, Draco's one-off decoder
+  start (unpack the wasm and wrapper, instantiate), and time to first frame (target: a 400k-triangle
+  level decoded in at most 50 ms).
 
 Usage: python benchmarks/html.py [--scans column,bali_mask,...] [--depth 10] [--threads 2] [--repeats 3]
 Needs the built viewer bundle (npm ci && npm run build) and node_modules/.bin/gltfpack.
@@ -165,7 +166,8 @@ def page_timings(page_path: Path, levels: list[str], repeats: int) -> dict:
            "firstFrame": median([run["firstFrame"] for run in runs])}
     for level in levels:
         records = [run["levels"][level] for run in runs]
-        out["levels"][level] = {key: median([r[key] for r in records]) for key in ("unpackMs", "decodeMs", "normalsMs", "readyMs")}
+        out["levels"][level] = {key: median([r[key] for r in records])
+                                for key in ("unpackMs", "decodeMs", "normalsMs", "readyMs")}
         out["levels"][level].update(codec=records[0]["codec"], faces=records[0]["faces"],
                                     decodeAll=[r["decodeMs"] for r in records])
     # the decoder is made ready once, by the first level loaded (the smallest)
@@ -230,7 +232,8 @@ def print_tables(results: list[dict]) -> None:
         print(f"{r['name']:13} {mb(m):>8} {mb(d):>8} {100 * m / r['ply']:>6.1f}% {100 * d / r['ply']:>6.1f}% "
               f"{d / m:>8.2f}  {r['auto']}")
     print("\nin-page timings (headless Chromium, SwiftShader; median ms of the page loads): unpack = text to bytes + "
-          "gunzip, decode = GLB reader + normals (the normals' part of it); Draco's decoder start (wasm unpacked and instantiated) once per page")
+          "gunzip, decode = GLB reader + normals (the normals' part of it); Draco's decoder start (wasm unpacked and"
+          " instantiated) once per page")
     print(f"{'scan':13} {'level':>8} {'faces':>9} {'m unpack':>8} {'m decode':>8} {'(normals)':>9} {'d unpack':>8} "
           f"{'d decode':>8} {'d/m':>6}  {'d start':>7} {'1st frame m/d':>14}")
     for r in results:

@@ -89,8 +89,8 @@ def score(name: str, mesh: Mesh, up: str, format_hint: str) -> dict:
             misses.append(f"{truth}->{estimate.axis}{'' if estimate.fallback else '!'}")
             wrong_sure += not estimate.fallback
     return {"scan": name, "up": up, "hits": hits, "fallbacks": fallbacks, "confident_wrong": wrong_sure,
-            "convention": convention, "confidence": float(np.median(confidences)), "ms": 1000 * float(np.median(seconds)),
-            "misses": misses}
+            "convention": convention, "confidence": float(np.median(confidences)),
+            "ms": 1000 * float(np.median(seconds)), "misses": misses}
 
 
 def small_tilts(name: str, mesh: Mesh, up: str, format_hint: str, degrees: float, n: int = 12) -> str:

@@ -138,7 +138,8 @@ def height_segments(mesh: Mesh, up_axis: str) -> tuple[Mesh, tuple[Segment, ...]
 
 def load(name: str, rel: str, up: str, quick: bool) -> Mesh | None:
     project = project_from_dict({"object": {"title": name, "identifier": "bench", "licence": "CC-BY-4.0"},
-                                 "inputs": [{"path": "x.ply"}], "reconstruct": {"depth": 7 if quick else 8, "threads": 1}},
+                                 "inputs": [{"path": "x.ply"}],
+                                 "reconstruct": {"depth": 7 if quick else 8, "threads": 1}},
                                 source=Path("bench.toml"))
     if rel == "sample column":
         from publisher.synthetic import fluted_column
@@ -290,8 +291,8 @@ def main() -> None:
         print(f"{name:16} {t:8.2f} " + " ".join(f"{tex[p]:9.2f}" for p in programs))
     if variants:
         labels = list(dict.fromkeys(k for _, s in variants for k in s))
-        print("\nU3D stream, Flate kB, by layout (default: progressive where possible, no normals, 2^-14 diagonal grid, 6-bit colour, "
-              "sub-models of <= 4096 vertices):")
+        print("\nU3D stream, Flate kB, by layout (default: progressive where possible, no normals, 2^-14 diagonal grid,"
+              " 6-bit colour, sub-models of <= 4096 vertices):")
         print(f"{'scan':16} " + " ".join(f"{k:>13}" for k in labels))
         for name, s in variants:
             print(f"{name:16} " + " ".join(f"{s[k] / 1000:13.0f}" if k in s else f"{'-':>13}" for k in labels))

@@ -39,8 +39,9 @@ def surfaces(threads: int, wanted: set[str] = frozenset()):
     if not wanted or "column" in wanted:
         column, _ = reconstruct(fluted_column(), Reconstruction(depth=10, threads=threads))
         yield "column", column, "z"
-    scans = [("church", "church_pointcloud/pc.ply", True, 9, "y"), ("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply",
-              False, 0, "z"), ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", False, 0, "y"),
+    scans = [("church", "church_pointcloud/pc.ply", True, 9, "y"),
+             ("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply", False, 0, "z"),
+             ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", False, 0, "y"),
              ("nefertiti", "nefertiti/nefertiti-lowres.obj", False, 0, "y")]
     for name, rel, cloud, depth, up in scans:
         if not (DATA / rel).exists() or (wanted and name not in wanted):

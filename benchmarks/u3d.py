@@ -60,7 +60,8 @@ kw = dict(vertex_matrix=a["positions"].astype(np.float64), face_matrix=a["faces"
 if "normals" in a: kw["v_normals_matrix"] = a["normals"].astype(np.float64)
 if "colors" in a: kw["v_color_matrix"] = a["colors"].astype(np.float64) / 255.0
 ms = pymeshlab.MeshSet(); ms.set_verbosity(False); ms.add_mesh(pymeshlab.Mesh(**kw))
-t = time.perf_counter(); ms.save_current_mesh(sys.argv[2], save_vertex_color="colors" in a); dt = time.perf_counter() - t
+t = time.perf_counter(); ms.save_current_mesh(sys.argv[2], save_vertex_color="colors" in a)
+dt = time.perf_counter() - t
 print("RESULT " + json.dumps({"seconds": dt}))
 """
 
@@ -77,7 +78,8 @@ def grid(k: int = 449) -> tuple[str, dict]:
     rng = np.random.default_rng(0)
     base = np.c_[128 + 100 * np.sin(xs.ravel() / 31), 128 + 90 * np.cos(ys.ravel() / 29), 120 + 0 * xs.ravel()]
     col = np.clip(base + rng.normal(0, 6, base.shape), 0, 255).astype(np.uint8)
-    return "synthetic 400k", dict(positions=pos, faces=faces, normals=nrm, colors=np.c_[col, np.full(len(col), 255, np.uint8)])
+    return "synthetic 400k", dict(positions=pos, faces=faces, normals=nrm,
+                                  colors=np.c_[col, np.full(len(col), 255, np.uint8)])
 
 
 def scan(name: str, path: Path) -> tuple[str, dict]:
@@ -96,7 +98,8 @@ def meshes(quick: bool):
     name, a = grid(200 if quick else 449)
     yield name, a
     yield name + " (geometry)", dict(positions=a["positions"], faces=a["faces"])
-    for name, rel in [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply"), ("nefertiti", "nefertiti/nefertiti-lowres.obj"),
+    for name, rel in [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply"),
+                      ("nefertiti", "nefertiti/nefertiti-lowres.obj"),
                       ("demosthenes", "demosthenes/demosthenes-low-res.obj"),
                       ("bali_mask (geometry)", "bali_mask/mask-gltf-2.0_separated-valid.gltf")]:
         if (SHARED / rel).exists():
@@ -134,14 +137,14 @@ def textured_meshes():
 
 
 def textured_rows(tmp: Path, env: dict) -> None:
-    print(f"{'textured mesh':22} {'faces':>7} {'step':>9} | {'base f/s':>9} {'pieces f/s':>10} {'pml s':>6} {'vs pml':>7} |"
-          f" {'base':>9} {'prog 2^-14':>11} {'pieces':>9} {'prog 2^-13':>11} {'ratio':>6}")
+    print(f"{'textured mesh':22} {'faces':>7} {'step':>9} | {'base f/s':>9} {'pieces f/s':>10} {'pml s':>6}"
+          f" {'vs pml':>7} | {'base':>9} {'prog 2^-14':>11} {'pieces':>9} {'prog 2^-13':>11} {'ratio':>6}")
     for name, mesh in textured_meshes():
         print(textured_row(name, mesh, tmp, env))
     print("f/s: faces per second, the base mesh (snapped to the step) and 'pieces' (progressive, UVs on 2^-14, cut into"
-          " models of < 0x3FFF vertices as the PDF builder does, on every core); 'pml s' is pymeshlab's save of the same"
-          " mesh without UVs (a lower bound on a textured save); sizes: zlib level 6 bytes of the whole U3D file (no"
-          " texture image); ratio: base / pieces\n")
+          " models of < 0x3FFF vertices as the PDF builder does, on every core); 'pml s' is pymeshlab's save of the"
+          " same mesh without UVs (a lower bound on a textured save); sizes: zlib level 6 bytes of the whole U3D file"
+          " (no texture image); ratio: base / pieces\n")
 
 
 def textured_row(name: str, mesh: u3d.Mesh, tmp: Path, env: dict) -> str:
@@ -158,8 +161,8 @@ def textured_row(name: str, mesh: u3d.Mesh, tmp: Path, env: dict) -> str:
     pml = pymeshlab_save(dict(positions=mesh.positions, faces=mesh.faces), tmp, env)  # its geometry-only save
     ps = f"{pml['seconds']:6.2f} {pml['seconds'] / pieces_s:6.0f}x" if pml else f"{'-':>6} {'-':>7}"
     sizes = [len(zlib.compress(d, 6)) for d in (base(), prog(2.0**-14), pieces(), prog(2.0**-13))]
-    return (f"{name:22} {m:7d} {step:9.2e} | {m / base_s:9.0f} {m / pieces_s:10.0f} {ps} | {sizes[0]:9d} {sizes[1]:11d}"
-            f" {sizes[2]:9d} {sizes[3]:11d} {sizes[0] / sizes[2]:5.2f}x")
+    return (f"{name:22} {m:7d} {step:9.2e} | {m / base_s:9.0f} {m / pieces_s:10.0f} {ps} |"
+            f" {sizes[0]:9d} {sizes[1]:11d} {sizes[2]:9d} {sizes[3]:11d} {sizes[0] / sizes[2]:5.2f}x")
 
 def best_time(fn, repeat: int = 3) -> float:
     times = []
@@ -238,15 +241,17 @@ def main() -> None:
         return
     rows = [measure(name, a, tmp, env) for name, a in meshes(args.quick)]
     print(f"{'mesh':26} {'faces':>7} {'u3d s':>7} {'faces/s':>10} {'pml s':>7} {'speed-up':>8} | "
-          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} {'vs pml':>7} | {'pml flate':>9} (n,c) | "
-          + " ".join(f"{k:>12}" for k in rows[0][6]))
+          f"{'pml step':>9} {'our step':>9} | {'prog s':>7} {'prog f/s':>9} {'pieces f/s':>10} {'vs pml':>7} | "
+          f"{'pml flate':>9} (n,c) | " + " ".join(f"{k:>12}" for k in rows[0][6]))
     for name, m, seconds, pml, step, _raw, sizes, prog_seconds, pieces_seconds in rows:
         ps = f"{pml['seconds']:7.2f} {pml['seconds'] / seconds:7.0f}x" if pml else f"{'failed':>7} {'-':>8}"
         pf = f"{pml['flate']:9d} ({pml['normals']},{pml['colors']})" if pml else f"{'-':>9} (-,-)"
         pv = f"{pml['seconds'] / pieces_seconds:6.0f}x" if pml else f"{'-':>7}"
         ratio = lambda s, pml=pml: f"{s:>7d} {s / pml['flate']:.2f}x" if pml else f"{s:>12d}"  # noqa: E731
-        print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | {pml['step'] if pml else 0:9.2e} {step:9.2e} | "
-              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} {pv} | {pf} | " + " ".join(ratio(s) for s in sizes.values()))
+        print(f"{name:26} {m:7d} {seconds:7.3f} {m / seconds:10.0f} {ps} | "
+              f"{pml['step'] if pml else 0:9.2e} {step:9.2e} | "
+              f"{prog_seconds:7.3f} {m / prog_seconds:9.0f} {m / pieces_seconds:10.0f} {pv} | {pf} | "
+              + " ".join(ratio(s) for s in sizes.values()))
     print("\nsizes: zlib level 6 bytes, and the ratio to pymeshlab's; (n,c) = normal and colour counts in"
           " pymeshlab's file; pml step = its position inverse quantisation (quality 500);\n'speed-up' is the"
           " default base mesh's, 'vs pml' prog-pieces' (what the PDF builder writes) against pymeshlab's save")

@@ -95,7 +95,8 @@ def sphere(n: int = 40) -> Mesh:
     i = np.arange(n * n).reshape(n, n)
     j = np.roll(i, -1, axis=1)
     a, b, c, d = i[:-1].ravel(), j[:-1].ravel(), i[1:].ravel(), j[1:].ravel()
-    return Mesh(vertices=vertices, faces=np.concatenate([np.stack([a, d, b], 1), np.stack([a, c, d], 1)]).astype(np.int32))
+    faces = np.concatenate([np.stack([a, d, b], 1), np.stack([a, c, d], 1)]).astype(np.int32)
+    return Mesh(vertices=vertices, faces=faces)
 
 
 def test_unsure_keeps_the_format_convention():

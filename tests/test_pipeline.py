@@ -128,7 +128,8 @@ def test_an_unchanged_jpeg_texture_is_written_once_as_itself(tmp_path):
     uvs = vertices[faces][:, :, :2].astype(np.float32)
     mesh = Mesh(vertices=vertices, faces=faces, uvs=uvs, texture=photo)
     baked = mesh.with_(texture=Texture(pixels))
-    lods = [Lod("full", mesh, "original"), Lod("d50", mesh.with_(faces=faces[:1], uvs=uvs[:1], labels=np.zeros(1, np.int32)), "quadric"),
+    lods = [Lod("full", mesh, "original"),
+            Lod("d50", mesh.with_(faces=faces[:1], uvs=uvs[:1], labels=np.zeros(1, np.int32)), "quadric"),
             Lod("d10", baked, "quadric")]
     files = lod_files(lods, np.zeros(3), glb=False)
     assert sorted(files) == ["lods/d10.ply", "lods/d10.png", "lods/d50.ply", "lods/full.jpg", "lods/full.ply"]

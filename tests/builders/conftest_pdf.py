@@ -61,8 +61,8 @@ def project(**object_fields):
            "institution": "Museo di prova", "creators": ["Ada Rossi", "Jean Dupont"], "date": "2025",
            "description": "A small generated column.", "attribution": "Museo di prova, CC BY 4.0",
            "acquisition": acquisition, **object_fields}
-    return project_from_dict({"units": "m", "up_axis": "z", "object": obj, "inputs": [{"path": "column.ply"}], "pdf": pdf},
-                             source=Path("publisher.toml"))
+    return project_from_dict({"units": "m", "up_axis": "z", "object": obj, "inputs": [{"path": "column.ply"}],
+                              "pdf": pdf}, source=Path("publisher.toml"))
 
 
 def publication(mesh: Mesh | None = None, segments=SEGMENTS, **fields) -> Publication:

@@ -204,7 +204,8 @@ def test_screenshot_carries_the_licence(page, viewer):
     download.value.save_as(path)
     assert download.value.suggested_filename == "test-column-view.png"
     image = np.asarray(Image.open(path).convert("RGB"))
-    canvas = page.evaluate("() => [window.heritageViewer.stage.canvas.width, window.heritageViewer.stage.canvas.height]")
+    canvas = page.evaluate("() => [window.heritageViewer.stage.canvas.width,"
+                           " window.heritageViewer.stage.canvas.height]")
     assert image.shape[1] == canvas[0] and image.shape[0] > canvas[1]  # the rights band below the picture
     band = image[canvas[1]:]
     assert (band.max(axis=2) > 200).any()  # white text in the band

@@ -48,7 +48,8 @@ def up_on_screen(page, axis: str) -> list[float]:
     """Where the scan's ``axis`` points in the world after the model's turn (a unit vector)."""
     return page.evaluate("""(v) => { const p = window.heritageViewer.pivot;
         const zero = p.position.clone().set(0, 0, 0);
-        return p.localToWorld(zero.clone().set(...v)).sub(p.localToWorld(zero.clone())).toArray(); }""", list(_UNIT[axis]))
+        return p.localToWorld(zero.clone().set(...v))
+            .sub(p.localToWorld(zero.clone())).toArray(); }""", list(_UNIT[axis]))
 
 
 def test_controls_have_names_and_start_as_published(page):

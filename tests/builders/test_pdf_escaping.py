@@ -138,7 +138,8 @@ def word_boxes(pdf_path: Path) -> list[tuple[int, float, float, str]]:
     boxes = []
     for number, page in enumerate(html.split("<page ")[1:]):
         width = float(re.search(r'width="([\d.]+)"', page).group(1))
-        for x_max, word in re.findall(r'<word xMin="[\d.]+" yMin="[\d.]+" xMax="([\d.]+)" yMax="[\d.]+">([^<]*)</word>', page):
+        for x_max, word in re.findall(r'<word xMin="[\d.]+" yMin="[\d.]+" xMax="([\d.]+)" yMax="[\d.]+">'
+                                      r"([^<]*)</word>", page):
             boxes.append((number, float(x_max), width, word))
     return boxes
 

@@ -40,7 +40,8 @@ def media9_c2w(coo, c2c, roo):
 
 
 def test_c2w_matches_media9_construction():
-    view = View("default", "Default", (0.1, -0.2, 1.5), tuple(np.array([0.3, -0.9, 0.3]) / np.linalg.norm([0.3, -0.9, 0.3])), 7.5)
+    up = tuple(np.array([0.3, -0.9, 0.3]) / np.linalg.norm([0.3, -0.9, 0.3]))
+    view = View("default", "Default", (0.1, -0.2, 1.5), up, 7.5)
     camera = pdf_camera(view)
     assert np.allclose(camera.c2w, media9_c2w(view.centre, view.direction, view.distance), atol=1e-12)
     assert camera.orbit == 7.5 and camera.fov == 30.0

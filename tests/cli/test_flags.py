@@ -8,7 +8,8 @@ from tests.conftest import cli, write_project
 
 
 def test_pdf_engine_flag_overrides_the_file(tmp_path, small_column_ply):
-    extra = '[texture]\nenabled = false\n[html]\nenabled = false\n[pdf]\nengine = "latex"\n[[lods.levels]]\nratio = 0.1\n'
+    extra = ('[texture]\nenabled = false\n[html]\nenabled = false\n[pdf]\nengine = "latex"\n'
+             '[[lods.levels]]\nratio = 0.1\n')
     project = write_project(tmp_path, small_column_ply, depth=7, extra=extra)
     result = cli("build", project, "-o", tmp_path / "out", "--pdf-engine", "native")
     assert result.code == 0, result.err

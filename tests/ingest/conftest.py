@@ -115,7 +115,8 @@ def gltf_document(
 
     def add_accessor(array: np.ndarray, ctype: int, kind: str, *, normalized=False, data=True) -> int:
         view = add_view(array.tobytes()) if data else None
-        extra = {"max": array.max(axis=0).tolist(), "min": array.min(axis=0).tolist()} if kind == "VEC3" and array.dtype == np.float32 else {}
+        bounded = kind == "VEC3" and array.dtype == np.float32
+        extra = {"max": array.max(axis=0).tolist(), "min": array.min(axis=0).tolist()} if bounded else {}
         accessors.append(g.Accessor(bufferView=view, componentType=ctype, count=len(array), type=kind,
                                     normalized=normalized or None, **extra))  # fmt: skip
         return len(accessors) - 1
@@ -125,20 +126,24 @@ def gltf_document(
     if draco:
         import DracoPy
 
-        enc = DracoPy.encode(pos.astype(np.float64), idx, quantization_bits=16, colors=s.colors[:, :3] if s.colors is not None else None,
+        enc = DracoPy.encode(pos.astype(np.float64), idx, quantization_bits=16,
+                             colors=s.colors[:, :3] if s.colors is not None else None,
                              normals=s.normals.astype(np.float64) if s.normals is not None else None,
-                             tex_coord=uvs.astype(np.float64) if uvs is not None else None, preserve_order=True)  # fmt: skip
+                             tex_coord=uvs.astype(np.float64) if uvs is not None else None,
+                             preserve_order=True)  # fmt: skip
         dec = DracoPy.decode(enc)
         ids = {a["attribute_type"]: a["unique_id"] for a in dec.attributes}
         # Draco attribute types: 0 POSITION, 1 NORMAL, 2 COLOR, 3 TEX_COORD
         view = add_view(enc)
         names = {0: "POSITION", 1: "NORMAL", 2: "COLOR_0", 3: "TEXCOORD_0"}
-        extensions = {"KHR_draco_mesh_compression": {"bufferView": view, "attributes": {names[t]: u for t, u in ids.items()}}}
+        extensions = {"KHR_draco_mesh_compression": {"bufferView": view,
+                                                     "attributes": {names[t]: u for t, u in ids.items()}}}
         attrs["POSITION"] = add_accessor(pos, g.FLOAT, "VEC3", data=False)
         if s.normals is not None:
             attrs["NORMAL"] = add_accessor(s.normals.astype(np.float32), g.FLOAT, "VEC3", data=False)
         if s.colors is not None:
-            attrs["COLOR_0"] = add_accessor(s.colors[:, :3].copy(), g.UNSIGNED_BYTE, "VEC3", normalized=True, data=False)
+            attrs["COLOR_0"] = add_accessor(s.colors[:, :3].copy(), g.UNSIGNED_BYTE, "VEC3", normalized=True,
+                                            data=False)
         if uvs is not None:
             attrs["TEXCOORD_0"] = add_accessor(uvs.astype(np.float32), g.FLOAT, "VEC2", data=False)
         indices = add_accessor(idx.reshape(-1, 1), g.UNSIGNED_INT, "SCALAR", data=False)

@@ -67,7 +67,8 @@ def test_trs_node_hierarchy(tmp_path, kit):
     doc = kit.gltf_document(s)
     import pygltflib as g
 
-    doc.nodes = [g.Node(children=[1], translation=[5, 0, 0]), g.Node(mesh=0, rotation=[0, 0, np.sqrt(0.5), np.sqrt(0.5)], scale=[2, 2, 2])]
+    doc.nodes = [g.Node(children=[1], translation=[5, 0, 0]),
+                 g.Node(mesh=0, rotation=[0, 0, np.sqrt(0.5), np.sqrt(0.5)], scale=[2, 2, 2])]
     path = kit.save_gltf(doc, tmp_path / "trs.glb")
     mesh = read_scan(path).mesh
     rz = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]])  # 90 degrees about z
@@ -128,7 +129,8 @@ def test_corrupt_glb_with_bad_json(tmp_path):
     path = tmp_path / "bad.glb"
     text = b"{not json"
     text += b" " * (-len(text) % 4)
-    path.write_bytes(struct.pack("<4sII", b"glTF", 2, 20 + len(text)) + struct.pack("<II", len(text), 0x4E4F534A) + text)
+    header = struct.pack("<4sII", b"glTF", 2, 20 + len(text)) + struct.pack("<II", len(text), 0x4E4F534A)
+    path.write_bytes(header + text)
     with pytest.raises(InputError, match=r"bad.glb: corrupt glTF: the JSON cannot be read \(Expecting"):
         read_scan(path)
 

@@ -55,7 +55,8 @@ def write_textured(tmp_path, kit, *, materials=("stone",), images=True, uv_scale
             (tmp_path / f"{name}.png").write_bytes(kit.png_bytes(img))
             mtl.append(f"map_Kd -s 1 1 1 {name}.png")
     (tmp_path / "m.mtl").write_text("\n".join(mtl) + "\n")
-    body = "mtllib m.mtl\n" + SQUARE + "".join(f"vt {u * uv_scale} {v * uv_scale}\n" for u, v in [(0, 0), (1, 0), (1, 1), (0, 1)])
+    body = "mtllib m.mtl\n" + SQUARE + "".join(f"vt {u * uv_scale} {v * uv_scale}\n"
+                                             for u, v in [(0, 0), (1, 0), (1, 1), (0, 1)])
     for name in materials:
         body += f"usemtl {name}\nf 1/1 2/2 3/3\n"
     path = tmp_path / "t.obj"
@@ -89,7 +90,8 @@ def test_two_textures_are_packed_into_an_atlas(tmp_path, kit):
 
 def test_repeating_textures_cannot_be_packed(tmp_path, kit):
     path = write_textured(tmp_path, kit, materials=("a", "b"), uv_scale=3.0)
-    with pytest.raises(InputError, match="2 materials have different textures and face 0 uses texture coordinates outside 0..1"):
+    with pytest.raises(InputError,
+                       match="2 materials have different textures and face 0 uses texture coordinates outside 0..1"):
         read_scan(path)
 
 
@@ -113,13 +115,16 @@ def test_missing_mtl_is_a_warning(tmp_path):
 @pytest.mark.parametrize(
     "text, message",
     [
-        (SQUARE + "f 1 2 7\n", "line 5: vertex index 7 is past the end of the vertex list (4 defined); 1 corners are affected"),
+        (SQUARE + "f 1 2 7\n",
+         "line 5: vertex index 7 is past the end of the vertex list (4 defined); 1 corners are affected"),
         (SQUARE + "f 1 2 0\n", "line 5: vertex index 0 is not an index (OBJ counts from 1); 1 corners are affected"),
         (SQUARE + "f -1 -2 -5\n", "line 5: vertex index -5 points before the first vertex; 1 corners are affected"),
         ("v 0 0\n" + SQUARE + "f 1 2 3\n", "line 1: a vertex needs x y z, found 2 values"),
         (SQUARE + "v 1 nan? 2\n", "line 5: 'nan?' is not a number"),
         (SQUARE + UVS + "f 1/1 2/2 3//1\n", "line 9: face corners mix different forms (v, v/vt, v//vn, v/vt/vn)"),
-        (SQUARE + "f 1/9 2/2 3/3\n", "line 5: texture coordinate index 9 is past the end of the texture coordinate list (0 defined); 3 corners are affected"),
+        (SQUARE + "f 1/9 2/2 3/3\n",
+         "line 5: texture coordinate index 9 is past the end of the texture coordinate list (0 defined);"
+         " 3 corners are affected"),
     ],
 )  # fmt: skip
 def test_errors(tmp_path, text, message):

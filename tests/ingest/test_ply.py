@@ -236,7 +236,8 @@ def test_nan_coordinate(tmp_path, kit):
     path.write_bytes(head + body)
     with kit.untouched(path), pytest.raises(InputError) as err:
         read_scan(path)
-    assert str(err.value) == f"{path}: vertex 2, property y: coordinate is nan (1 of 4 vertices have non-finite coordinates)"
+    assert str(err.value) == (f"{path}: vertex 2, property y: coordinate is nan"
+                              " (1 of 4 vertices have non-finite coordinates)")
 
 
 def test_missing_texture_file_named_in_comment(tmp_path):

@@ -85,7 +85,8 @@ def test_mesh_whose_faces_all_have_zero_area(tmp_path):
 def test_infinite_coordinate_in_text_cloud(tmp_path):
     path = tmp_path / "inf.xyz"
     path.write_text("0 0 0\n1 0 0\n0 1 inf\n0 0 1\n")
-    assert error_of(path) == f"{path}: vertex 2, property z: coordinate is inf (1 of 4 vertices have non-finite coordinates)"
+    assert error_of(path) == (f"{path}: vertex 2, property z: coordinate is inf"
+                              " (1 of 4 vertices have non-finite coordinates)")
 
 
 # -- recentring ---------------------------------------------------------------------------------
