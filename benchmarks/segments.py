@@ -39,8 +39,9 @@ def surfaces(threads: int, wanted: set[str] = frozenset()):
     if not wanted or "column" in wanted:
         column, _ = reconstruct(fluted_column(), Reconstruction(depth=10, threads=threads))
         yield "column", column, "z"
-    scans = [("church", "church_pointcloud/pc.ply", True, 9, "y"), ("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply",
-              False, 0, "z"), ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", False, 0, "y"),
+    scans = [("church", "church_pointcloud/pc.ply", True, 9, "y"),
+             ("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply", False, 0, "z"),
+             ("bali_mask", "bali_mask/mask-gltf-2.0_separated-valid.gltf", False, 0, "y"),
              ("nefertiti", "nefertiti/nefertiti-lowres.obj", False, 0, "y")]
     for name, rel, cloud, depth, up in scans:
         if not (DATA / rel).exists() or (wanted and name not in wanted):
@@ -79,7 +80,7 @@ def price_table(rows):
     print("\n## Price of crack-free segment borders: mean deviation at equal face count")
     print(f"{'scan':<13} {'segments':>8} {'level':>6} {'faces':>9} {'border v':>9} {'crack-free':>11} "
           f"{'plain':>11} {'ratio':>6} {'time s':>7} {'plain s':>7}")
-    for name, mesh, up in rows:
+    for name, mesh, _up in rows:
         if name == "column":
             bands = [{"id": "base", "name": "Base", "rule": {"kind": "band", "max": 0.3}},
                      {"id": "shaft", "name": "Shaft", "rule": {"kind": "band", "min": 0.3, "max": 2.62}},
