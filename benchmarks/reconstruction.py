@@ -5,7 +5,8 @@ input point, at octree depth 10, with and without the trim (target: under 1 % tr
 
 ``--faces``: for each cloud, the depth ``publisher init`` suggests (publisher.starter.suggest_depth), the
 trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the starter's
-face estimate (a trial reconstruction of a subsample) against the real count (target: faces per point near 2, estimate within 25 %).
+face estimate (a trial reconstruction of a subsample) against the real count (target: faces per point
+near 2, estimate within 25 %).
 
 Usage: python benchmarks/reconstruction.py [--depth D] [--threads T] [--data DIR]
        python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME] [--data DIR]

@@ -870,7 +870,8 @@ def project_from_dict(data: dict, *, source: Path, base_dir: Path | None = None)
         where, text = _located(first)
         extra = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
         got = first.get("input")
-        shown = "" if first["type"] in ("missing", "extra_forbidden") or isinstance(got, (dict, list, tuple)) else f", got {got!r:.60}"
+        quiet = first["type"] in ("missing", "extra_forbidden") or isinstance(got, (dict, list, tuple))
+        shown = "" if quiet else f", got {got!r:.60}"
         raise ConfigError(f"{text}{shown}{extra}", path=source, where=where) from None
     _warn_attribution(project, source)
     return project

@@ -49,10 +49,15 @@ def test_metadata_bytes():
 def test_one_triangle_no_compression():
     pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
     scene = u3d.Scene((u3d.Model("t", u3d.Mesh(pos, np.array([[0, 1, 2]])), "s"),),
-                      (u3d.Shader("s", "m"),), (u3d.Material("m", (0, 0, 0), (1, 1, 1), (0, 0, 0), (0, 0, 0), 0.5, 1.0),))
-    chain_head = lambda name, kind: string(name) + struct.pack("<II", kind, 0) + b"\x00" + struct.pack("<I", 1 if kind else 2)  # noqa: E731
+                      (u3d.Shader("s", "m"),),
+                      (u3d.Material("m", (0, 0, 0), (1, 1, 1), (0, 0, 0), (0, 0, 0), 0.5, 1.0),))
+
+    def chain_head(name, kind):
+        return string(name) + struct.pack("<II", kind, 0) + b"\x00" + struct.pack("<I", 1 if kind else 2)
+
     # 9.5.2 model node: group node fields, resource name, visibility 3 (both sides)
-    model = block(0xFFFFFF22, string("t") + struct.pack("<I", 1) + string("") + IDENTITY + string("t") + struct.pack("<I", 3))
+    model = block(0xFFFFFF22, string("t") + struct.pack("<I", 1) + string("") + IDENTITY + string("t")
+                  + struct.pack("<I", 3))
     # 9.7 shading modifier: chain index 1, attributes 0xF, one list of one shader
     shading = block(0xFFFFFF45, string("t") + struct.pack("<IIII", 1, 0xF, 1, 1) + string("s"))
     nodes = block(0xFFFFFF14, chain_head("t", 0) + model + shading)
@@ -65,14 +70,16 @@ def test_one_triangle_no_compression():
     resource = block(0xFFFFFF14, chain_head("t", 1) + decl)
     # 9.8.3: lighting (1), alpha test 0 / ALWAYS 0x617, blend 0x606, one pass, no channels
     shader = block(0xFFFFFF53, string("s") + struct.pack("<IfIIIII", 1, 0, 0x617, 0x606, 1, 0, 0) + string("m"))
-    material = block(0xFFFFFF54, string("m") + struct.pack("<I", 0x3F) + struct.pack("<14f", 0, 0, 0, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0.5, 1))
+    material = block(0xFFFFFF54, string("m") + struct.pack("<I", 0x3F)
+                     + struct.pack("<14f", 0, 0, 0, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0.5, 1))
     # 9.6.1.2 in the no-compression profile: every value plain; the faces (shading id 0, indices
     # 0 1 2) and the SDK's trailing U32 0, no flush.
     base = block(0xFFFFFF3B, string("t") + struct.pack("<I", 0) + struct.pack("<6I", 1, 3, 0, 0, 0, 0)
                  + pos.tobytes() + struct.pack("<4I", 0, 0, 1, 2) + struct.pack("<I", 0))
     declarations = nodes + resource + shader + material
     size = 36 + len(declarations) + len(base)
-    expected = block(0x00443355, struct.pack("<HHIIQI", 0, 0, 0x4, 36 + len(declarations), size, 106)) + declarations + base
+    header = block(0x00443355, struct.pack("<HHIIQI", 0, 0, 0x4, 36 + len(declarations), size, 106))
+    expected = header + declarations + base
     assert u3d.encode(scene, no_compression=True) == expected
     # Compressed, the same file differs only in the face stream of the base mesh: the shading id
     # escape costs nothing (probability 1), its U32 0 is four zero bytes from the initial state,

@@ -84,7 +84,8 @@ def test_dump_command_reports_a_bad_file(tmp_path):
 
 def _coloured_progressive_grid(k: int) -> tuple[u3d.Mesh, bytes]:
     mesh = grid_mesh(k, normals=False, colors=True)
-    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),), (u3d.Material("m"),))
+    scene = u3d.Scene((u3d.Model("grid", mesh, "s"),), (u3d.Shader("s", "m", vertex_colors=True),),
+                      (u3d.Material("m"),))
     return mesh, u3d.encode(scene, progressive=u3d.Progressive(0.01))
 
 

@@ -67,8 +67,10 @@ RECORDS = [
     ModifierChain("abc", 2, 0, ()),
     LitTextureShader("s", 5, 0.5, 0x617, 0x606, 1, 0b101, 1, "mat",
                      (TextureLayer("t0"), TextureLayer("t2", 0.5, 1, 1, 0.25, 2, T, T, 1)), META),
-    MaterialBlock("mat", 0x3F, (0.125, 0.25, 0.375), (0.5, 0.5, 0.625), (0.75, 0.875, 1.0), (0.0, 0.25, 0.5), 0.125, 0.5, META),
-    TextureDeclaration("t", 4, 8, 0x0F, (ImageFormat(2, 0x0F, 0, 150), ImageFormat(1, 0x0E, 1, 0, ("a.jpg", "b.jpg"))), META),
+    MaterialBlock("mat", 0x3F, (0.125, 0.25, 0.375), (0.5, 0.5, 0.625), (0.75, 0.875, 1.0), (0.0, 0.25, 0.5),
+                  0.125, 0.5, META),
+    TextureDeclaration("t", 4, 8, 0x0F, (ImageFormat(2, 0x0F, 0, 150), ImageFormat(1, 0x0E, 1, 0, ("a.jpg", "b.jpg"))),
+                       META),
     TextureContinuation("t", 1, b"\x89PNG...", META),
     UnknownBlock(0xFFFFFF24, b"\x01\x02\x03\x04\x05", META),
     DECL,
@@ -116,7 +118,8 @@ def test_scene_round_trips(scene, no_compression):
     assert f.header.units_scale == 0.001
     assert f.header.profile == (0xC if no_compression else 0x8)
     assert {n: (v.kind, v.parent) for n, v in f.nodes.items()} == {
-        "statue": ("group", ""), "head": ("model", "statue"), "torso": ("model", "statue"), "plinth": ("model", "statue"),
+        "statue": ("group", ""), "head": ("model", "statue"), "torso": ("model", "statue"),
+        "plinth": ("model", "statue"),
     }
     assert f.nodes["statue"].metadata == {"title": "Statue", "description": "Ünïcode – text"}
     assert f.nodes["head"].metadata == {"name": "Kopf"}
