@@ -7,6 +7,7 @@ Screenshots go to test-artifacts/html/draco-*.png.
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 
 import numpy as np
@@ -154,7 +155,11 @@ def test_auto_picks_the_smaller_page(make, html):
 
 @pytest.fixture(scope="module")
 def draco_files(tmp_path_factory):
-    return write_files(build_html(make_publication({"codec": "draco"})), tmp_path_factory.mktemp("html-draco"))
+    # every level named: "auto" would leave out the textured d2, heavier than d25 in a Draco page
+    pub = make_publication({"codec": "draco"})
+    html = pub.project.html.model_copy(update={"lods": ("full", "d25", "d2")})
+    pub = dataclasses.replace(pub, project=pub.project.model_copy(update={"html": html}))
+    return write_files(build_html(pub), tmp_path_factory.mktemp("html-draco"))
 
 
 @pytest.fixture(scope="module", params=["single", "folder"])
