@@ -17,6 +17,16 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / "shared" / "data"
 
 
+@pytest.hookimpl(tryfirst=True)  # before -m deselects
+def pytest_collection_modifyitems(items):
+    """A test that drives Chromium (the ``browser`` or ``playwright`` fixture) runs a browser process: it
+    is ``slow`` too, so ``make check`` (``-m "not slow"``) leaves it to ``make test``."""
+    for item in items:
+        uses = set(getattr(item, "fixturenames", ()))
+        if uses & {"browser", "playwright"} and not item.get_closest_marker("slow"):
+            item.add_marker(pytest.mark.slow)
+
+
 def shared_scan(relative: str) -> Path:
     """Path of a real scan in ../shared/data, or skip the test when that folder is absent."""
     path = SHARED_DATA / relative

@@ -156,6 +156,7 @@ def test_shared_scans_every_way():
     assert hits >= 0.9 * cases, f"{hits} of {cases}"
 
 
+@pytest.mark.slow
 def test_build_with_auto_records_the_estimated_axis(tmp_path):
     """``publisher build`` with no up_axis (auto): the page, views and manifest use the estimated axis."""
     import json

@@ -91,6 +91,7 @@ def test_texture_matches_the_source_colour(built, small_column_cloud):
         assert error < 8, (name, error)
 
 
+@pytest.mark.slow
 def test_human_output_prints_the_table(tmp_path, small_column_ply):
     project = write_project(tmp_path, small_column_ply, depth=7,
                             extra="[texture]\nenabled = false\n[[lods.levels]]\nratio = 0.1\n")

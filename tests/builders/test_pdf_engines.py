@@ -100,6 +100,7 @@ def test_external_links_are_the_segments_links(built):
             "https://creativecommons.org/licenses/by/4.0/"} <= uris
 
 
+@pytest.mark.slow
 def test_qpdf_check_passes(built):
     _, path, _ = built
     run = subprocess.run(["qpdf", "--check", str(path)], capture_output=True, text=True, timeout=60)
@@ -147,6 +148,7 @@ def test_page_text_has_the_document_parts(built):
         assert expected in text, expected
 
 
+@pytest.mark.slow
 def test_permissions_with_an_owner_password():
     result = build_pdf(publication(pdf={"owner_password": "s3cret", "piece_vertices": 4096}), "native")
     path = ARTIFACTS / "column-encrypted.pdf"

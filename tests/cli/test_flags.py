@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import pikepdf
+import pytest
 
 from tests.conftest import cli, write_project
 
 
+@pytest.mark.slow
 def test_pdf_engine_flag_overrides_the_file(tmp_path, small_column_ply):
     extra = ('[texture]\nenabled = false\n[html]\nenabled = false\n[pdf]\nengine = "latex"\n'
              '[[lods.levels]]\nratio = 0.1\n')

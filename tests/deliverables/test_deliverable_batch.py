@@ -10,6 +10,8 @@ import pytest
 from tests.conftest import cli, write_project
 from tests.deliverables.conftest import FAST
 
+pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a build process
+
 
 @pytest.fixture
 def collection(tmp_path, small_column_ply):

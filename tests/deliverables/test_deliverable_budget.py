@@ -10,6 +10,8 @@ from publisher.config import load_project
 from publisher.errors import ConfigError
 from tests.conftest import cli, write_project
 
+pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a build process
+
 LEVELS = """
 [texture]
 size = 512

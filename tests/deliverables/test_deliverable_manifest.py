@@ -7,12 +7,15 @@ import json
 import shutil
 
 import pikepdf
+import pytest
 
 from publisher.ingest import read_scan
 from publisher.manifest import parameters
 from tests.builders.conftest_pdf import page_text
 from tests.conftest import cli, sha256
 from tests.deliverables.conftest import tree
+
+pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a build process
 
 
 def test_layout(built):

@@ -11,6 +11,8 @@ from publisher.builders.pdf.latex import tex_program
 from tests.conftest import cli, write_project
 from tests.deliverables.conftest import FAST, build, tree
 
+pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a build process
+
 
 def _same_files(a: dict[str, bytes], b: dict[str, bytes]) -> None:
     assert sorted(a) == sorted(b)

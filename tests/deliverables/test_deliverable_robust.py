@@ -14,6 +14,8 @@ import pytest
 from tests.conftest import REPO, cli
 from tests.deliverables.conftest import tree
 
+pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a build process
+
 # Runs the real CLI in a process of its own, with one stage (or the writer) made to announce itself
 # and hang, so the test can signal it exactly there.
 RUNNER = textwrap.dedent("""

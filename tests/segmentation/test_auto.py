@@ -45,6 +45,7 @@ def test_regions_split_at_creases_and_components_at_gaps():
     assert len(parts.parts) == 2 and parts.parts[0].area_share > 0.98
 
 
+@pytest.mark.slow
 def test_segment_auto_and_build_from_the_proposal(tmp_path, small_column_ply):
     project = write_project(tmp_path / "p", small_column_ply, depth=7)
     result = cli("segment", project, "--auto", "--method", "regions", "-o", tmp_path / "prop", "--json")

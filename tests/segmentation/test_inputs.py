@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from publisher.ingest import read_scan, write_ply
 from publisher.inspect import topology
@@ -43,6 +44,7 @@ def _pieces(mesh: Mesh, labels: np.ndarray) -> list[Mesh]:
     return out
 
 
+@pytest.mark.slow
 def test_mesh_per_segment_is_welded_and_labelled(tmp_path, column_surface):
     z = column_surface.vertices[column_surface.faces].mean(axis=1)[:, 2]
     labels = np.digitize(z, [0.3, 2.62])
@@ -59,6 +61,7 @@ def test_mesh_per_segment_is_welded_and_labelled(tmp_path, column_surface):
     assert topology(full).boundary_edges == topology(column_surface).boundary_edges
 
 
+@pytest.mark.slow
 def test_cloud_per_segment_labels_the_reconstruction(tmp_path, small_column_cloud):
     z = small_column_cloud.vertices[:, 2]
     part = np.digitize(z, [0.3, 2.62])
