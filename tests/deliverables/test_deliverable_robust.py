@@ -19,7 +19,9 @@ pytestmark = pytest.mark.slow  # every test here builds a deliverable or runs a 
 # Runs the real CLI in a process of its own, with one stage (or the writer) made to announce itself
 # and hang, so the test can signal it exactly there.
 RUNNER = textwrap.dedent("""
-    import sys, time
+    import signal, sys, time
+    # a process started in the background inherits SIGINT ignored (POSIX), and Python then keeps it so
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import publisher.pipeline as pipeline, publisher.output as output
     where = sys.argv.pop(1)
     if where == "deviation":
