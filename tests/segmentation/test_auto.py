@@ -68,7 +68,9 @@ def test_segment_auto_and_build_from_the_proposal(tmp_path, small_column_ply):
 def test_church_planes_find_walls_and_floor(tmp_path):
     scan = shared_scan("church_pointcloud/pc.ply")
     project = write_project(tmp_path, scan, depth=9)
-    project.write_text(project.read_text().replace('units = "m"', 'units = "m"\nup_axis = "y"'))
+    # the nave's short walls are each about half a percent of this scan's surface: keep parts that small
+    project.write_text(project.read_text().replace('units = "m"', 'units = "m"\nup_axis = "y"')
+                       + "[segmentation.auto]\nmin_share = 0.005\n")
     result = cli("segment", project, "--auto", "-o", tmp_path / "prop", "--json")
     assert result.code == 0, result.err
     parts = json.loads(result.out)["proposal"]["parts"]
