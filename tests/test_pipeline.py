@@ -36,6 +36,7 @@ def built(tmp_path_factory, small_column_ply):
     return folder / "out", json.loads(result.out)
 
 
+@pytest.mark.slow  # the module's build
 def test_files(built):
     out, result = built
     names = sorted(n for n in result["files"] if n.startswith(("lods/", "report/")))
@@ -49,6 +50,7 @@ def test_files(built):
     assert all((out / name).is_file() for name in result["files"])
 
 
+@pytest.mark.slow  # the module's build
 def test_deviation_report_matches_the_files(built):
     out, result = built
     doc = json.loads((out / "report/deviation.json").read_text())
@@ -67,6 +69,7 @@ def test_deviation_report_matches_the_files(built):
     assert "| d25 | quadric |" in (out / "report/deviation.md").read_text()
 
 
+@pytest.mark.slow  # the module's build
 def test_reconstruction_report(built):
     out, result = built
     recon = json.loads((out / "report/reconstruction.json").read_text())
@@ -74,6 +77,7 @@ def test_reconstruction_report(built):
     assert result["reconstruction"] == recon
 
 
+@pytest.mark.slow  # the module's build
 def test_texture_matches_the_source_colour(built, small_column_cloud):
     out, _ = built
     from publisher.ingest import read_scan as read

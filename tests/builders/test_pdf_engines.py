@@ -17,7 +17,9 @@ from tests.builders.conftest_pdf import ARTIFACTS, SEGMENTS, page_text, publicat
 
 KIND = {"native": "3D", "latex": "RichMedia"}
 LATEX = pytest.mark.skipif(tex_program() is None, reason="no TeX with media9 installed")
-CASES = [pytest.param((engine, encoding), id=f"{engine}-{encoding}", marks=[LATEX] if engine == "latex" else [])
+# TeX runs as a subprocess: slow
+CASES = [pytest.param((engine, encoding), id=f"{engine}-{encoding}",
+                      marks=[LATEX, pytest.mark.slow] if engine == "latex" else [])
          for engine in ("native", "latex") for encoding in ("progressive", "base")]
 
 

@@ -20,8 +20,9 @@ TITLE = f"Statua {SPECIALS} a--b Città — Ἀθηνᾶ Παρθένος 中文
 INJECTIONS = (r"\input{/etc/passwd}", rf"\write18{{touch {PWNED}}}", r"\catcode`\@=11", r"\end{document}",
               "^^5cinput{/etc/passwd}", "<< doc.title >>", "<% for x in y %>", "{{ 7*7 }}", "$$x$$")
 
-TEX = [pytest.param(engine, program, marks=pytest.mark.skipif(tex_program(program) is None,
-                                                                reason=f"no {program} with media9"))
+# TeX runs as a subprocess: slow
+TEX = [pytest.param(engine, program, marks=[pytest.mark.skipif(tex_program(program) is None,
+                                                                 reason=f"no {program} with media9"), pytest.mark.slow])
        for engine, program in (("latex", "lualatex"), ("latex", "pdflatex"))]
 
 

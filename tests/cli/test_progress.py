@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import io
 
+import pytest
+
 from publisher.cli import Environment, run
 from publisher.progress import Display, TerminalDisplay
 from tests.conftest import write_project
@@ -26,6 +28,7 @@ def test_silent_display_records_timings():
     assert display.timings[0].name == "ingest" and display.timings[0].seconds >= 0
 
 
+@pytest.mark.slow
 def test_build_on_a_terminal_shows_progress(tmp_path, small_column_ply):
     project = write_project(tmp_path, small_column_ply, depth=7,
                             extra="[texture]\nenabled = false\n[[lods.levels]]\nratio = 0.2\n")

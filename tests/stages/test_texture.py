@@ -294,6 +294,7 @@ def _source_colour_at(source: Mesh, points: np.ndarray, samples: int = 1_500_000
 
 @pytest.mark.shared_data
 @pytest.mark.skipif(not BALI_GLTF.exists(), reason="../shared/data/bali_mask is absent (real scans not here)")
+@pytest.mark.slow
 def test_bali_mask_texture_survives_decimation():
     source = _read_bali()
     lod = decimate(source, 10000)
