@@ -45,7 +45,7 @@ def software() -> dict[str, str]:
 
 def bag_info(obj: ObjectMetadata, built: int) -> dict[str, str]:
     """bag-info.txt fields: the reserved ones of RFC 8493 section 2.2.2, then Title, License, Rights."""
-    from .builders.html.rights import licence_url
+    from .licences import licence_url
 
     rights = obj.licence if not obj.attribution else f"{obj.licence}. {obj.attribution}"
     info = {

@@ -13,7 +13,7 @@ import difflib
 import re
 from functools import cache
 
-__all__ = ["RIGHTS_STATEMENTS", "PUBLIC_DOMAIN_MARK", "normalise_licence", "requires_attribution"]
+__all__ = ["RIGHTS_STATEMENTS", "PUBLIC_DOMAIN_MARK", "normalise_licence", "requires_attribution", "licence_url"]
 
 RIGHTS_STATEMENTS = ("InC", "InC-OW-EU", "InC-EDU", "InC-NC", "InC-RUU", "NoC-CR", "NoC-NC", "NoC-OKLR",
                      "NoC-US", "CNE", "UND", "NKC")
@@ -129,3 +129,22 @@ def requires_attribution(licence: str) -> bool:
         return bool(_ATTRIBUTION.match(key))
 
     return needs(_licensing().parse(licence, validate=False))
+
+
+_CC_ID = re.compile(r"^CC-(BY(?:-NC)?(?:-ND|-SA)?)-(\d\.\d)$", re.IGNORECASE)
+
+
+def licence_url(licence: str) -> str:
+    """The web page of a licence (one address for the page, the PDF and the bag): a URI as is;
+    "CC-BY-4.0" -> https://creativecommons.org/licenses/by/4.0/; "CC0-1.0" -> the CC0 deed; a compound
+    expression ("MIT OR Apache-2.0") -> the SPDX list; another SPDX id -> its spdx.org page."""
+    if licence.startswith(("http://", "https://")):
+        return licence
+    match = _CC_ID.match(licence)
+    if match:
+        return f"https://creativecommons.org/licenses/{match.group(1).lower()}/{match.group(2)}/"
+    if licence.upper().startswith("CC0-"):
+        return f"https://creativecommons.org/publicdomain/zero/{licence[4:]}/"
+    if " " in licence:
+        return "https://spdx.org/licenses/"
+    return f"https://spdx.org/licenses/{licence}.html"

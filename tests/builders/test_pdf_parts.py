@@ -91,6 +91,9 @@ def test_licence_urls():
     assert licence_url("CC-BY-NC-SA-4.0") == "https://creativecommons.org/licenses/by-nc-sa/4.0/"
     assert licence_url("CC0-1.0") == "https://creativecommons.org/publicdomain/zero/1.0/"
     assert licence_url("MIT") == "https://spdx.org/licenses/MIT.html"
+    assert licence_url("MIT OR Apache-2.0") == "https://spdx.org/licenses/"  # an expression: the list
+    from publisher.builders.html.rights import licence_url as page_licence_url
+    assert page_licence_url is licence_url  # the page, the PDF and the bag link the same address
     uri = "https://rightsstatements.org/vocab/InC/1.0/"
     assert licence_url(uri) == uri
 

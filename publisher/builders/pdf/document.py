@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ...config import PdfSettings
+from ...licences import licence_url
 from ...model import Link
 from ...object_facts import LICENCE, object_facts
 from ...publication import Publication
@@ -95,24 +96,6 @@ class Document:
     @property
     def view_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.views)
-
-
-_CC = {"BY": "by", "BY-SA": "by-sa", "BY-NC": "by-nc", "BY-ND": "by-nd", "BY-NC-SA": "by-nc-sa", "BY-NC-ND": "by-nc-nd"}
-
-
-def licence_url(licence: str) -> str:
-    """The web page of a licence: a rights statement URI as is, Creative Commons ids at
-    creativecommons.org, other SPDX ids at spdx.org."""
-    if licence.startswith(("http://", "https://")):
-        return licence
-    upper = licence.upper()
-    if upper.startswith("CC0-"):
-        return f"https://creativecommons.org/publicdomain/zero/{licence[4:]}/"
-    if upper.startswith("CC-"):
-        kind, _, version = upper[3:].rpartition("-")
-        if kind in _CC:
-            return f"https://creativecommons.org/licenses/{_CC[kind]}/{version}/"
-    return f"https://spdx.org/licenses/{licence}.html"
 
 
 def _length(value: float, units: str) -> str:
