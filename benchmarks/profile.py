@@ -73,7 +73,7 @@ class CpuDisplay(Display):
 
 
 STEPS = {"normals": "estimate_normals", "poisson": "poisson", "trim": "trim",
-         "colour transfer": "transfer_colours", "far-area check": "far_area_fraction"}
+         "colour transfer": "nearest_colours", "far-area check": "far_area_fraction"}
 
 
 def _timed_steps() -> dict[str, list[float]]:

@@ -37,15 +37,13 @@ POLL_SECONDS = 0.2
 
 def run_in_child(function: Callable[..., T], *args, what: str = "stage", **kwargs) -> T:
     """``function(*args, **kwargs)`` computed in a child process; ``what`` names it in errors."""
-    payload = pickle.dumps((function, args, kwargs), protocol=pickle.HIGHEST_PROTOCOL)
     with tempfile.TemporaryDirectory(prefix="publisher-child-") as folder:
         result = Path(folder) / "result.pickle"
         process = subprocess.Popen([sys.executable, "-m", "publisher.child", str(result)], stdin=subprocess.PIPE,
                                    env={**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)})
         try:
-            with process.stdin:
-                process.stdin.write(payload)
-            del payload
+            with process.stdin:  # streamed: large arrays go to the pipe from their own memory, not a copy
+                pickle.dump((function, args, kwargs), process.stdin, protocol=pickle.HIGHEST_PROTOCOL)
             while True:
                 try:
                     process.wait(POLL_SECONDS)
@@ -58,13 +56,16 @@ def run_in_child(function: Callable[..., T], *args, what: str = "stage", **kwarg
             if process.poll() is None:
                 process.kill()
                 process.wait()
-        out = result.read_bytes() if process.returncode == 0 and result.exists() else b""
-    if not out:
+        outcome = None
+        if process.returncode == 0 and result.exists() and result.stat().st_size:
+            with result.open("rb") as file:  # read into the arrays themselves, not through a bytes copy
+                outcome = pickle.load(file)
+    if outcome is None:
         code = process.returncode
         name = signal.Signals(-code).name if code < 0 else f"exit code {code}"
         hint = " (out of memory?)" if code == -signal.SIGKILL else ""
         raise StageError(f"the {what} process ended without a result: {name}{hint}", where=what)
-    status, value = pickle.loads(out)
+    status, value = outcome
     if status == "ok":
         return value
     if status == "error":
@@ -87,7 +88,8 @@ def _serve(result: Path) -> None:
         outcome = ("error", ("StageError", "out of memory", None, None))
     except BaseException as exc:  # noqa: BLE001 - a bug in the child: the parent reports it
         outcome = ("bug", f"{type(exc).__name__}: {exc}")
-    result.write_bytes(pickle.dumps(outcome, protocol=pickle.HIGHEST_PROTOCOL))
+    with result.open("wb") as file:
+        pickle.dump(outcome, file, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@
       "project": {"path": "publisher.toml", "sha256": ..., "size": ...},
       "inputs": [{"path": "column.ply", "sha256": ..., "size": ...}, ...],   # relative to the project file
       "parameters": {...},                        # every setting in effect (defaults, overrides, budget)
-      "choices": {"budget": {...} | null, "lods_withheld": ..., "records": {"level", "rights", "left_out"}},
+      "choices": {"budget": {...} | null, "lods_withheld": ..., "records": {"level", "rights", "left_out"},
+                  "poisson_sample": {"points": ..., "of": ..., "reason": ...} | null},
       "software": {"heritage-publisher": ..., "python": ..., "pymeshlab": ..., "tex": ..., "three.js": ...},
       "annotations": [{"number": 1, "id": ..., "position": [x, y, z], ...}, ...],   # file coordinates
       "outputs": [{"path": "lods/full.ply", "sha256": ..., "size": ...}, ...]   # every other file, sorted

@@ -348,7 +348,9 @@ def read_ply(path: Path) -> MeshArrays:
     for axis in "xyz":
         if not isinstance(vert.get(axis), np.ndarray):
             raise InputError(f"no scalar property {axis!r}", path=path, where="element vertex")
-    vertices = np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64)
+    vertices = np.empty((len(vert["x"]), 3))  # filled column by column: no float32 (n, 3) copy on the way
+    for axis, name in enumerate("xyz"):
+        vertices[:, axis] = vert[name]
     vtype = next(e for e in header.elements if e.name == "vertex").property("x").dtype
     top = float(np.abs(vertices).max()) if len(vertices) else 0.0
     if vtype == "f4" and top > 1e5:

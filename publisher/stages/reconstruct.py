@@ -1,4 +1,5 @@
-"""Point cloud to coloured surface: normals, screened Poisson, trimming, colour transfer.
+"""Point cloud to coloured surface: normals and screened Poisson on the points the depth can use, then
+refinement, trimming and colour from every point through one spatial index.
 
 Screened Poisson closes every surface it reconstructs: where the scan has no points (the foot of a
 column standing on the ground, the far side of a facade) it invents a smooth lid. :func:`trim` removes
@@ -22,9 +23,10 @@ from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, 
 from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
+from .subsample import PoissonSample, poisson_sample
 
-__all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
-           "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
+__all__ = ["ReconstructionReport", "CloudIndex", "index_cloud", "reconstruct", "estimate_normals", "poisson", "trim",
+           "nearest_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
            "ideal_depth", "depth_for_density", "trial_faces"]
 
 
@@ -47,6 +49,8 @@ class ReconstructionReport:
     far_area_fraction : share of the final surface area farther than 2 % of the diagonal from every point
     refine_neighbours / refine_median_move : points per fit of the refinement onto the cloud (0: none) and
         the median length a vertex moved
+    poisson_points / poisson_sample : the points screened Poisson was given (a spatially even subsample
+        sized for the depth, :mod:`.subsample`) and why
     """
 
     points: int
@@ -59,6 +63,8 @@ class ReconstructionReport:
     far_area_fraction: float
     refine_neighbours: int = 0
     refine_median_move: float = 0.0
+    poisson_points: int = 0
+    poisson_sample: str = ""
 
 
 def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int = 20_000) -> float:
@@ -233,22 +239,63 @@ def _largest_components(faces: np.ndarray, n_vertices: int, min_faces: int) -> n
 
 
 def local_spacing(points: np.ndarray, tree: cKDTree, k: int = 6) -> np.ndarray:
-    """(n,) float64 mean distance from each point to its ``k`` nearest neighbours."""
-    d, _ = tree.query(points, k=k + 1, workers=-1)
-    return d[:, 1:].mean(axis=1)
+    """(n,) float64 mean distance from each of ``points`` (n, 3), points of ``tree``, to its ``k`` nearest
+    other points (in chunks of :data:`QUERY_CHUNK`)."""
+    out = np.empty(len(points))
+    for start in range(0, len(points), QUERY_CHUNK):
+        d, _ = tree.query(points[start:start + QUERY_CHUNK], k=k + 1, workers=-1)
+        out[start:start + QUERY_CHUNK] = d[:, 1:].mean(axis=1)
+    return out
 
 
-def trim(surface: Mesh, tree: cKDTree, threshold: np.ndarray, min_component_fraction: float) -> Mesh:
+QUERY_CHUNK = 1_000_000
+"""Points queried in the k-d tree at once (bounds the (n, k) distance and index arrays)."""
+
+
+class _Thresholds:
+    """The trim's largest accepted distance near each cloud point, computed only for the points asked for
+    (the nearest points of the surface's vertices, not the whole cloud).
+
+    Near a point: ``trim_spacing_factor`` times its local spacing (the mean distance to its 6 nearest
+    points, clipped to between the median spacing and three times it: sparse areas are not holed), and
+    never more than ``trim_max_fraction`` of the diagonal.
+    """
+
+    def __init__(self, points: np.ndarray, tree: cKDTree, spacing: float, settings: Reconstruction,
+                 diagonal: float) -> None:
+        self.points, self.tree, self.spacing = points, tree, spacing
+        self.factor, self.cap = settings.trim_spacing_factor, settings.trim_max_fraction * diagonal
+        self.bound = min(self.factor * 3 * spacing, self.cap)
+
+    def at(self, indices: np.ndarray) -> np.ndarray:
+        """(k,) float64 thresholds of the points ``indices`` (k,)."""
+        local = np.clip(local_spacing(self.points[indices], self.tree), self.spacing, 3 * self.spacing)
+        return np.minimum(self.factor * local, self.cap)
+
+    def median(self, sample: int = 200_000) -> float:
+        """The median threshold over an even sample of the cloud's points (the report's trim distance)."""
+        return float(np.median(self.at(np.arange(0, len(self.points), max(1, len(self.points) // sample)))))
+
+
+def trim(surface: Mesh, tree: cKDTree, threshold: np.ndarray | _Thresholds, min_component_fraction: float) -> Mesh:
     """Remove faces with a vertex farther from its nearest input point than that point's threshold.
 
     tree : k-d tree of the input points
-    threshold : (n_points,) float64 largest accepted distance near each point (adapts to density)
+    threshold : (n_points,) float64 largest accepted distance near each point (adapts to density), or
+        the thresholds computed for the points asked for (:class:`_Thresholds`)
     Then connected pieces smaller than ``min_component_fraction`` of the faces are removed, unused
     vertices dropped and indices compacted.
     """
-    far, nearest = tree.query(surface.vertices, k=1, distance_upper_bound=float(threshold.max()), workers=-1)
+    bound = float(threshold.max()) if isinstance(threshold, np.ndarray) else threshold.bound
+    far, nearest = tree.query(surface.vertices, k=1, distance_upper_bound=bound, workers=-1)
     near_vertex = np.isfinite(far)
-    near_vertex[near_vertex] = far[near_vertex] <= threshold[nearest[near_vertex]]
+    candidates = nearest[near_vertex]
+    if isinstance(threshold, np.ndarray):
+        limit = threshold[candidates]
+    else:
+        unique, where = np.unique(candidates, return_inverse=True)
+        limit = threshold.at(unique)[where]
+    near_vertex[near_vertex] = far[near_vertex] <= limit
     keep = near_vertex[surface.faces].all(axis=1)
     if not keep.any():
         raise StageError("trimming removed the whole surface", where="reconstruct.trim")
@@ -257,6 +304,18 @@ def trim(surface: Mesh, tree: cKDTree, threshold: np.ndarray, min_component_frac
         faces = faces[_largest_components(faces, surface.n_vertices,
                                           max(1, int(min_component_fraction * len(faces))))]
     return _compact(surface, faces)
+
+
+def nearest_colours(target: Mesh, cloud: Mesh, tree: cKDTree) -> Mesh:
+    """``target`` with each vertex coloured as its nearest point of ``cloud`` (``tree`` its index), as
+    MeshLab's attribute transfer does from a point cloud; unchanged when the cloud has no colour."""
+    if cloud.colors is None:
+        return target
+    colours = np.empty((target.n_vertices, cloud.colors.shape[1]), np.uint8)
+    for start in range(0, target.n_vertices, QUERY_CHUNK):
+        _, nearest = tree.query(target.vertices[start:start + QUERY_CHUNK], k=1, workers=-1)
+        colours[start:start + QUERY_CHUNK] = cloud.colors[nearest]
+    return target.with_(colors=colours)
 
 
 def _compact(surface: Mesh, faces: np.ndarray) -> Mesh:
@@ -297,63 +356,91 @@ class ColourSource:
         return target.with_(colors=np.clip(np.rint(coloured * 255.0), 0, 255).astype(np.uint8))
 
 
-def transfer_colours(target: Mesh, source: Mesh) -> Mesh:
-    """Vertex colours for ``target`` from the nearest point of ``source`` (see :class:`ColourSource`)."""
-    return ColourSource(source).transfer(target)
-
-
 def far_area_fraction(surface: Mesh, tree: cKDTree, distance: float, samples_per_face: int = 4,
                       seed: int = 0) -> float:
     """Share of surface area farther than ``distance`` from every point of ``tree``.
 
-    Estimated on ``samples_per_face`` random barycentric samples per face, weighted by face area.
+    Estimated on ``samples_per_face`` random barycentric samples per face, weighted by face area, in
+    chunks of faces (drawn from one generator in order, so the samples are those of one draw).
     """
     rng = np.random.default_rng(seed)
-    tri = surface.vertices[surface.faces]
     area = surface.face_areas()
-    u = rng.random((len(tri), samples_per_face, 2))
-    flip = u.sum(axis=2) > 1
-    u[flip] = 1 - u[flip]
-    pts = (tri[:, None, 0] + u[..., :1] * (tri[:, None, 1] - tri[:, None, 0])
-           + u[..., 1:] * (tri[:, None, 2] - tri[:, None, 0]))
-    d, _ = tree.query(pts.reshape(-1, 3), k=1, distance_upper_bound=distance, workers=-1)
-    far = ~np.isfinite(d).reshape(len(tri), samples_per_face)
-    total = area.sum()
-    return float((far.mean(axis=1) * area).sum() / total) if total > 0 else 0.0
+    total = float(area.sum())
+    if total <= 0:
+        return 0.0
+    far_area = 0.0
+    step = max(1, QUERY_CHUNK // samples_per_face)
+    for start in range(0, surface.n_faces, step):
+        tri = surface.vertices[surface.faces[start:start + step]]
+        u = rng.random((len(tri), samples_per_face, 2))
+        flip = u.sum(axis=2) > 1
+        u[flip] = 1 - u[flip]
+        pts = (tri[:, None, 0] + u[..., :1] * (tri[:, None, 1] - tri[:, None, 0])
+               + u[..., 1:] * (tri[:, None, 2] - tri[:, None, 0]))
+        d, _ = tree.query(pts.reshape(-1, 3), k=1, distance_upper_bound=distance, workers=-1)
+        far = ~np.isfinite(d).reshape(len(tri), samples_per_face)
+        far_area += float((far.mean(axis=1) * area[start:start + step]).sum())
+    return far_area / total
 
 
-def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, ReconstructionReport]:
-    """The whole stage: oriented normals, screened Poisson, refinement onto the cloud, trim, colour transfer.
+@dataclass(frozen=True)
+class CloudIndex:
+    """What a cloud's spatial index tells before Poisson: the index of every point (built once, used by
+    every step after Poisson), the median point spacing, the depth (``settings.depth`` or the density's)
+    and the points Poisson is given."""
 
-    cloud : a point cloud (no faces), colours optional
-    Returns the coloured surface (labels all 0) and what was done.
-    """
+    tree: cKDTree
+    spacing: float
+    depth: int
+    sample: PoissonSample
+
+
+def index_cloud(cloud: Mesh, settings: Reconstruction) -> CloudIndex:
+    """The spatial index of ``cloud``'s points (on their own array: no copy), its spacing, the depth and
+    the Poisson subsample (:func:`.subsample.poisson_sample`)."""
     if cloud.n_vertices < settings.min_points:
         raise InputError(f"a point cloud of {cloud.n_vertices} points is too small to reconstruct "
                          f"(at least {settings.min_points} needed)", where="vertices")
-    tree = cKDTree(cloud.vertices)
-    spacing = point_spacing(cloud.vertices, tree)
+    points = cloud.vertices
+    tree = cKDTree(points, copy_data=False)
+    spacing = point_spacing(points, tree)
     depth = settings.depth
     if depth == "auto":
-        depth = depth_for_density(float(np.ptp(cloud.vertices, axis=0).max()), spacing)
-    cloud, normals_origin, surface = oriented_surface(cloud, settings, depth)
+        depth = depth_for_density(float(np.ptp(points, axis=0).max()), spacing)
+    return CloudIndex(tree, spacing, depth, poisson_sample(points, depth))
+
+
+def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None = None
+                ) -> tuple[Mesh, ReconstructionReport]:
+    """The whole stage: oriented normals and screened Poisson on the points the depth can use, then,
+    with the full cloud through one spatial index, the refinement onto the cloud, the trim, colour and
+    the coverage figure.
+
+    cloud : a point cloud (no faces), colours optional
+    index : :func:`index_cloud` of it, when already made (the build's plan needs it first)
+    Returns the coloured surface (labels all 0) and what was done.
+    """
+    index = index or index_cloud(cloud, settings)
+    tree, spacing, depth, sample = index.tree, index.spacing, index.depth, index.sample
+    points = cloud.vertices
+    given = cloud if sample.indices is None else Mesh(
+        points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])
+    given, normals_origin, surface = oriented_surface(given, settings, depth)
+    del given
     move = 0.0
     if settings.refine_neighbours:
-        surface, move = refine_onto_cloud(surface, cloud.vertices, tree, spacing, settings.refine_neighbours)
+        surface, move = refine_onto_cloud(surface, points, tree, spacing, settings.refine_neighbours)
     diagonal = cloud.diagonal()
-    # the accepted distance follows the local density (sparse areas are not holed), between the
-    # median spacing and three times it, and never more than trim_max_fraction of the diagonal
-    local = np.clip(local_spacing(cloud.vertices, tree), spacing, 3 * spacing)
-    threshold = np.minimum(settings.trim_spacing_factor * local, settings.trim_max_fraction * diagonal)
-    distance = float(np.median(threshold))
     poisson_faces = surface.n_faces
+    thresholds = _Thresholds(points, tree, spacing, settings, diagonal)
     if settings.trim:
-        surface = trim(surface, tree, threshold, settings.min_component_fraction)
-    surface = transfer_colours(surface, cloud)
+        surface = trim(surface, tree, thresholds, settings.min_component_fraction)
+    surface = nearest_colours(surface, cloud, tree)
     report = ReconstructionReport(
         points=cloud.n_vertices, normals=normals_origin, depth=depth, spacing=spacing,
-        trim_distance=distance if settings.trim else float("inf"), poisson_faces=poisson_faces,
+        trim_distance=thresholds.median() if settings.trim else float("inf"), poisson_faces=poisson_faces,
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal),
-        refine_neighbours=settings.refine_neighbours, refine_median_move=move)
+        refine_neighbours=settings.refine_neighbours, refine_median_move=move,
+        poisson_points=sample.count(cloud.n_vertices), poisson_sample=sample.reason)
     return surface, report

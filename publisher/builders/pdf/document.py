@@ -305,6 +305,9 @@ def _processing(publication: Publication, model: Model3D, software: Mapping[str,
         facts.append(Fact("Reconstruction", f"screened Poisson at octree depth {r.depth} from {r.points:,} points "
                           f"(normals: {r.normals}); {r.poisson_faces:,} faces, {r.trimmed_faces:,} after "
                           f"trimming at {_length(r.trim_distance, units)}"))
+        if r.poisson_sample:
+            facts.append(Fact("Points given to Poisson", f"{r.poisson_sample}; the refinement, the trim and the "
+                              "colour used every point"))
     levels = "; ".join(f"{lod.name}: {lod.method}, {lod.mesh.n_faces:,} faces" for lod in publication.lods)
     facts.append(Fact("Levels of detail", levels))
     lod = model.lod
