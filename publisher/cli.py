@@ -178,15 +178,17 @@ def cmd_init(args, env: Environment):
     import tomllib
 
     from .config import project_from_dict
-    from .inspect import inspect_file
+    from .ingest import read_scan
+    from .inspect import inspect_scan
     from .output import write_file
     from .starter import starter_toml
 
     out: Path = args.output
     if out.exists() and not args.force:
         raise OutputError("exists (use --force to replace it)", path=out)
-    facts = inspect_file(args.scan)
-    text = starter_toml(facts, Path(args.scan), out)
+    scan = read_scan(args.scan)  # once: a survey-size file is not read three times
+    facts = inspect_scan(scan)
+    text = starter_toml(facts, Path(args.scan), out, scan)
     project_from_dict(tomllib.loads(text), source=out, base_dir=out.resolve().parent)  # valid as written
     write_file(out, text.encode("utf-8"))
     if not args.json:

@@ -26,6 +26,7 @@ from pydantic import (
     ByteSize,
     ConfigDict,
     Field,
+    TypeAdapter,
     ValidationError,
     ValidatorFunctionWrapHandler,
     field_validator,
@@ -54,6 +55,7 @@ __all__ = [
     "REPORT_PARTS",
     "OutputSettings",
     "BudgetSettings",
+    "LimitsSettings",
     "SegmentSpec",
     "AnnotationSpec",
     "AnnotationImageSpec",
@@ -1117,6 +1119,42 @@ class BudgetSettings(_Section):
         return size
 
 
+class LimitsSettings(_Section):
+    """What a build may use of the machine it runs on."""
+
+    memory: str = "75%"
+    """The most memory a build may use: a share of this machine's ("75%") or a size ("8GB", "12GiB");
+    default "75%". A build whose plan needs more stops before it starts, saying what would fit; a higher
+    limit leaves less to the rest of the machine."""
+
+    @field_validator("memory")
+    @classmethod
+    def _memory(cls, value: str) -> str:
+        text = value.strip()
+        if text.endswith("%"):
+            try:
+                share = float(text[:-1])
+            except ValueError:
+                raise ValueError(f"not a share: {value!r} (write e.g. 75%)") from None
+            if not 0 < share <= 100:
+                raise ValueError(f"{value!r} is not a share between 0 and 100 %")
+            return text
+        try:
+            size = TypeAdapter(ByteSize).validate_python(text)
+        except ValidationError:
+            raise ValueError(f"not a share or a size: {value!r} (write e.g. 75% or 8GB)") from None
+        if size < 1:
+            raise ValueError("must be a positive size")
+        return text
+
+    def memory_bytes(self, machine: int) -> int:
+        """The limit in bytes on a machine with ``machine`` bytes of memory."""
+        text = self.memory.strip()
+        if text.endswith("%"):
+            return int(machine * float(text[:-1]) / 100)
+        return int(TypeAdapter(ByteSize).validate_python(text))
+
+
 class RecordsSettings(_Section):
     """The standard records under ``records/``: Dublin Core, Europeana EDM, a IIIF Presentation 4 manifest
     and a Smithsonian Voyager scene, for archives and aggregators."""
@@ -1235,6 +1273,8 @@ class Project(_Section):
     """Outputs."""
     budget: BudgetSettings = BudgetSettings()
     """Size budget of the e-mail deliverable."""
+    limits: LimitsSettings = LimitsSettings()
+    """What the build may use of the machine (memory)."""
     records: RecordsSettings = RecordsSettings()
     """Standard records (Dublin Core, EDM, IIIF, Voyager)."""
     paradata: ParadataSettings = ParadataSettings()

@@ -2,7 +2,8 @@
 
 Stages (each a function from frozen values to new frozen values):
 
-    preflight (chapters, tours, templates, style) -> ingest -> reconstruct (point clouds) -> segment
+    preflight (chapters, tours, templates, style) -> ingest -> plan (time and memory; stops when the
+    memory limit would be passed) -> reconstruct (point clouds) -> segment
     -> annotate -> lods -> texture -> deviation -> figures (stills of the chapters' view figures) -> (budget)
 
 Builders (each returns a :class:`~publisher.builders.built.Built`: its files and the facts it decided;
@@ -56,6 +57,7 @@ from .manifest import build_time
 from .model import Lod, Mesh, Scan
 from .orientation import resolve_up_axis
 from .output import write_outputs
+from .plan import check_plan, machine_memory, plan_build
 from .preflight import preflight
 from .progress import Display, StageTiming
 from .publication import Publication
@@ -68,7 +70,7 @@ from .stages.annotate import resolve_annotations
 from .stages.figures import render_figures
 from .stages.lods import make_lods
 from .stages.qa import measure_lods
-from .stages.reconstruct import ReconstructionReport, reconstruct
+from .stages.reconstruct import CloudIndex, ReconstructionReport, index_cloud, reconstruct
 from .views import project_views
 
 __all__ = ["BuildResult", "Surface", "build", "prepare_surface", "surface_of", "colour_source", "texture_lods"]
@@ -112,29 +114,54 @@ class Surface:
     reconstruction: ReconstructionReport | None
 
 
-def surface_of(scan: Scan, project: Project) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
+def cloud_of(scan: Scan, project: Project) -> Mesh | None:
+    """The points to reconstruct: the scan's, when it is a point cloud or ``points_from_mesh`` is set;
+    else None (the scan's mesh is the surface)."""
+    if scan.mesh.is_point_cloud or project.reconstruct.points_from_mesh:
+        return Mesh(vertices=scan.mesh.vertices, colors=scan.mesh.colors, normals=scan.mesh.normals,
+                    vertex_scalars=scan.mesh.vertex_scalars)
+    return None
+
+
+def surface_of(scan: Scan, project: Project, index: CloudIndex | None = None
+               ) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
     """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud.
 
+    index : the cloud's spatial index, when the plan has made it
     Returns (surface, the cloud it was reconstructed from or None, the reconstruction report or None).
     """
-    settings = project.reconstruct
-    if scan.mesh.is_point_cloud or settings.points_from_mesh:
-        cloud = Mesh(vertices=scan.mesh.vertices, colors=scan.mesh.colors, normals=scan.mesh.normals,
-                     vertex_scalars=scan.mesh.vertex_scalars)
-        surface, report = reconstruct(cloud, settings)
+    cloud = cloud_of(scan, project)
+    if cloud is not None:
+        surface, report = reconstruct(cloud, project.reconstruct, index)
         return surface, cloud, report
     return scan.mesh, None, None
 
 
+def plan_surface(scan: Scan, project: Project, display: Display) -> CloudIndex | None:
+    """The plan of the build (:mod:`publisher.plan`), shown on the display; a one-line
+    :class:`~publisher.errors.ConfigError` naming what would fit when it needs more memory than
+    ``[limits] memory`` allows. Returns the cloud's spatial index for the reconstruction (None for a mesh)."""
+    cloud = cloud_of(scan, project)
+    index = None if cloud is None else index_cloud(cloud, project.reconstruct)
+    limit = project.limits.memory_bytes(machine_memory())
+    plan, smaller = plan_build(scan.mesh, project.reconstruct, limit, index, threads=project.reconstruct.threads)
+    for line in plan.lines():
+        display.note(f"plan: {line}")
+    check_plan(plan, smaller)
+    return index
+
+
 def prepare_surface(project: Project, project_file: Path | None, display: Display) -> Surface:
     """The stages ``publisher build`` and ``publisher segment`` share: ingest (each file's faces
-    labelled by its segment when segments have inputs), reconstruct, and the up axis resolved."""
+    labelled by its segment when segments have inputs), the plan, reconstruct, and the up axis resolved."""
     with display.stage("ingest"):
         per_segment = bool(project.segments) and project.segments[0].input is not None
         scan = fuse_scans([read_scan(path) for path in project.input_paths()], project_file=project_file,
                           label_inputs=per_segment)
+    with display.stage("plan"):
+        index = plan_surface(scan, project, display)
     with display.stage("reconstruct"):
-        full, cloud, report = surface_of(scan, project)
+        full, cloud, report = surface_of(scan, project, index)
     project = resolve_up_axis(project, full, scan)  # "auto" -> the estimated axis, for every later stage
     return Surface(project, scan, full, cloud, report)
 
@@ -251,8 +278,11 @@ def build(project: Project, out: Path, display: Display | None = None, project_p
         with display.stage("drawings"):
             drawings = drawings_builder.build(publication)
             built.append(drawings)
+    r = surface.reconstruction
     choices = {"budget": None if budget is None else asdict(budget),
-               "lods_withheld": None if levels.facts.withheld is None else str(levels.facts.withheld)}
+               "lods_withheld": None if levels.facts.withheld is None else str(levels.facts.withheld),
+               "poisson_sample": None if r is None else {"points": r.poisson_points, "of": r.points,
+                                                         "reason": r.poisson_sample}}
     pdf = None
     if project.pdf.enabled:
         from .builders import pdf as pdf_builder  # imported when used: u3d and numba

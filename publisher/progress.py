@@ -3,7 +3,7 @@
 :class:`Display` is silent and only records wall time and peak memory per stage; :class:`TerminalDisplay`
 adds rich progress bars on a terminal; :class:`LineDisplay` writes one line when a stage starts and one
 when it ends (elapsed time, peak memory), for logs and CI; :class:`JsonDisplay` writes the same as JSON
-lines, with every step, for tools that drive a build. Stages are used as
+lines, with every step and note, for tools that drive a build. Stages are used as
 ``with display.stage("lods", total=5) as step:`` and call ``step()`` after each unit of work.
 """
 
@@ -21,19 +21,29 @@ __all__ = ["StageTiming", "Display", "TerminalDisplay", "LineDisplay", "JsonDisp
            "human_bytes"]
 
 
-def peak_rss_bytes() -> int:
-    """Peak resident memory of this process so far, in bytes (Linux reports KiB)."""
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+def peak_rss_bytes(who: int = resource.RUSAGE_SELF) -> int:
+    """Peak resident memory of this process so far (``who`` RUSAGE_SELF), or of the largest of its
+    finished child processes (RUSAGE_CHILDREN), in bytes (Linux reports KiB)."""
+    peak = resource.getrusage(who).ru_maxrss
     return int(peak if sys.platform == "darwin" else peak * 1024)
 
 
 @dataclass(frozen=True)
 class StageTiming:
-    """Wall time of one stage and the process's peak memory when it ended."""
+    """Wall time of one stage, the process's peak memory when it ended and the peak of the largest
+    child process it had run by then (a stage's long library calls run in one: :mod:`publisher.child`)."""
 
     name: str
     seconds: float
     peak_rss: int
+    child_peak_rss: int = 0
+
+    def memory(self) -> str:
+        """ "peak memory 1.2 GB" and, when a child process had more, its peak too."""
+        text = f"peak memory {human_bytes(self.peak_rss)}"
+        if self.child_peak_rss > self.peak_rss:
+            text += f" (a child process {human_bytes(self.child_peak_rss)})"
+        return text
 
 
 class Display:
@@ -41,15 +51,25 @@ class Display:
 
     def __init__(self) -> None:
         self.timings: list[StageTiming] = []
+        self.notes: list[str] = []
 
     @contextmanager
     def stage(self, name: str, total: int | None = None) -> Iterator[Callable[[], None]]:
         start = time.perf_counter()
         with self._bar(name, total) as step:
             yield step
-        timing = StageTiming(name, time.perf_counter() - start, peak_rss_bytes())
+        timing = StageTiming(name, time.perf_counter() - start, peak_rss_bytes(),
+                             peak_rss_bytes(resource.RUSAGE_CHILDREN))
         self.timings.append(timing)
         self._ended(timing)
+
+    def note(self, text: str) -> None:
+        """A line of information for the user (the build's plan), kept in :attr:`notes` and shown."""
+        self.notes.append(text)
+        self._noted(text)
+
+    def _noted(self, text: str) -> None:
+        """Called with each note."""
 
     @contextmanager
     def _bar(self, name: str, total: int | None) -> Iterator[Callable[[], None]]:
@@ -84,7 +104,10 @@ class LineDisplay(Display):
         yield lambda: None
 
     def _ended(self, timing: StageTiming) -> None:
-        self._say(f"{timing.name}: done in {timing.seconds:.1f} s, peak memory {human_bytes(timing.peak_rss)}")
+        self._say(f"{timing.name}: done in {timing.seconds:.1f} s, {timing.memory()}")
+
+    def _noted(self, text: str) -> None:
+        self._say(text)
 
 
 class JsonDisplay(Display):
@@ -114,7 +137,11 @@ class JsonDisplay(Display):
         yield step
 
     def _ended(self, timing: StageTiming) -> None:
-        self._event(event="end", stage=timing.name, seconds=round(timing.seconds, 3), peak_rss=timing.peak_rss)
+        self._event(event="end", stage=timing.name, seconds=round(timing.seconds, 3), peak_rss=timing.peak_rss,
+                    child_peak_rss=timing.child_peak_rss)
+
+    def _noted(self, text: str) -> None:
+        self._event(event="note", text=text)
 
 
 class TerminalDisplay(Display):
@@ -125,6 +152,9 @@ class TerminalDisplay(Display):
         from rich.console import Console
 
         self._console = Console(file=stream or sys.stderr)
+
+    def _noted(self, text: str) -> None:
+        self._console.print(text, markup=False, highlight=False)
 
     @contextmanager
     def _bar(self, name: str, total: int | None) -> Iterator[Callable[[], None]]:

@@ -29,6 +29,7 @@ from .config import (
     DrawingSettings,
     ElevationSpec,
     HtmlSettings,
+    LimitsSettings,
     LodLevel,
     LodSettings,
     NamedViewSpec,
@@ -51,6 +52,8 @@ from .config import (
 from .errors import PublisherWarning
 from .ingest import READERS
 from .inspect import ScanFacts
+from .model import Mesh, Scan
+from .progress import human_bytes
 from .stages.reconstruct import depth_for_density, trial_faces
 
 __all__ = ["starter_toml", "suggest_depth", "guess_units", "guess_up_axis", "scan_name"]
@@ -65,12 +68,38 @@ def suggest_depth(extent: float, spacing: float) -> int:
     return depth_for_density(extent, spacing)
 
 
-def expected_faces(cloud_path: Path, depth: int) -> int:
-    """Faces the reconstruction of the cloud at ``cloud_path`` will have at ``depth`` (a trial
-    reconstruction of a subsample: :func:`publisher.stages.reconstruct.trial_faces`)."""
-    from .ingest import read_scan
+def expected_faces(cloud: Mesh, depth: int) -> int:
+    """Faces the reconstruction of ``cloud`` will have at ``depth`` (a trial reconstruction of a
+    subsample: :func:`publisher.stages.reconstruct.trial_faces`)."""
+    return trial_faces(cloud, ReconstructionSettings(), depth)
 
-    return trial_faces(read_scan(cloud_path).mesh, ReconstructionSettings(), depth)
+
+def planned_depth(scan: Scan, depth: int, faces: int) -> tuple[int, int, list[str]]:
+    """(depth, faces, comment lines): the plan of reconstructing ``scan``'s cloud at the density's
+    ``depth`` on this machine under the default memory limit, and, when it does not fit, the largest
+    smaller depth that does (:mod:`publisher.plan`)."""
+    from .plan import cloud_workload, estimate, held_bytes, machine_cores, machine_memory
+
+    machine = machine_memory()
+    limit = LimitsSettings().memory_bytes(machine)
+    held = held_bytes(scan.mesh)
+    plan = estimate(cloud_workload(scan.mesh.vertices, held, depth, faces), limit)
+    where = (f"plan on this machine ({machine_cores()} cores, {human_bytes(machine)}; the build may use "
+             f"{LimitsSettings().memory} of it, [limits] memory):")
+    if plan.fits:
+        return depth, faces, [where, f"  depth {depth}: {plan.summary()}"]
+    lines = [where, f"  depth {depth} (the density's) needs about {human_bytes(plan.peak_bytes)}: it does not fit"]
+    for smaller in range(depth - 1, 7, -1):
+        fewer = faces // 4 ** (depth - smaller)
+        candidate = estimate(cloud_workload(scan.mesh.vertices, held, smaller, fewer), limit)
+        if candidate.fits:
+            warnings.warn(f"{scan.sources[0]}: Poisson depth {depth} would need about "
+                          f"{human_bytes(plan.peak_bytes)}, more than the {human_bytes(limit)} a build may use "
+                          f"here; the project file asks for depth {smaller}", PublisherWarning, stacklevel=2)
+            return smaller, fewer, lines + [f"  depth {smaller}, suggested: {candidate.summary()}"]
+    warnings.warn(f"{scan.sources[0]}: even Poisson depth 8 would need more than the {human_bytes(limit)} a "
+                  "build may use here; set [limits] memory or [reconstruct] tiles", PublisherWarning, stacklevel=2)
+    return depth, faces, lines + ["  no depth from 8 fits: raise [limits] memory, or use [reconstruct] tiles"]
 
 
 UNITS_BY_FORMAT = {"gltf": "m", "e57": "m"}
@@ -84,14 +113,14 @@ def guess_units(format: str) -> str:
     return UNITS_BY_FORMAT.get(format, "unknown")
 
 
-def guess_up_axis(scan_path: Path) -> tuple[str, str]:
+def guess_up_axis(scan_path: Path, scan: Scan | None = None) -> tuple[str, str]:
     """The starter's up axis and its ``up_axis`` line with a comment: the axis estimated from the scan's
     geometry and its file's hints, how sure the estimate is and why (unsure: the format's convention,
-    and a warning)."""
+    and a warning). ``scan``: the file as read, when it has been (else it is read here)."""
     from .ingest import read_scan
     from .orientation import estimate_up_axis, read_header_hints
 
-    scan = read_scan(scan_path)
+    scan = scan or read_scan(scan_path)
     estimate = estimate_up_axis(scan.mesh, scan.format, read_header_hints(scan_path),
                                 georeferenced=bool(scan.origin.any()))
     why = "; ".join(estimate.cues) or "no cue"
@@ -286,13 +315,20 @@ def _tours_example() -> str:
             '#  { view = "back", caption = "The back." },\n#]\n')
 
 
-def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
-    """The text of a starter project file for the scan at ``scan_path``, to be saved at ``project_path``."""
+def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path, scan: Scan | None = None) -> str:
+    """The text of a starter project file for the scan at ``scan_path``, to be saved at ``project_path``;
+    ``scan`` the file as read, when it has been (a survey-size file is read once)."""
+    from .ingest import read_scan
+
+    scan = scan or read_scan(scan_path)
     rel = Path(os.path.relpath(Path(scan_path).resolve(), Path(project_path).resolve().parent))
     cloud = facts.kind == "point cloud"
     extent = max(hi - lo for lo, hi in zip(facts.bounds_min, facts.bounds_max))
     depth = suggest_depth(extent, facts.point_spacing)
-    faces = facts.faces if not cloud else expected_faces(Path(scan_path), depth)
+    faces = facts.faces if not cloud else expected_faces(scan.mesh, depth)
+    plan_lines: list[str] = []
+    if cloud:
+        depth, faces, plan_lines = planned_depth(scan, depth, faces)
     stats = [
         f"Scan: {scan_path.name} ({facts.format}, {facts.kind}), {facts.vertices:,} vertices, "
         f"{facts.faces:,} faces",
@@ -310,6 +346,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     if cloud:
         stats.append(f"suggested Poisson depth {depth} (cells of about {extent / 2 ** depth:.3g}: about "
                      f"{faces:,} faces, {faces / max(facts.vertices, 1):.1f} per point)")
+        stats.extend(plan_lines)
     levels = "".join(
         f"[[lods.levels]]\nratio = {r}\n# about {int(r * faces):,} faces\n\n" for r in DEFAULT_RATIOS)
     units = guess_units(facts.format)
@@ -318,7 +355,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     else:
         why_units = (f"{facts.format} files do not say, and a scan's scale may be arbitrary; lengths are "
                      "then given in \"units\": set m, cm or mm if you know")
-    up_axis, up_line = guess_up_axis(Path(scan_path))
+    up_axis, up_line = guess_up_axis(Path(scan_path), scan)
     name = scan_name(scan_path)
     obj = ObjectMetadata(title=_title(name), identifier=_identifier(name),
                          licence="https://rightsstatements.org/vocab/InC/1.0/")
@@ -350,6 +387,7 @@ def starter_toml(facts: ScanFacts, scan_path: Path, project_path: Path) -> str:
     body += _section("pdf", PdfSettings())
     body += _section("outputs", OutputSettings())
     body += _section("budget", BudgetSettings())
+    body += _section("limits", LimitsSettings())
     body += _section("records", RecordsSettings())
     body += _section("paradata", ParadataSettings())
     body += _section("drawings", DrawingSettings())
