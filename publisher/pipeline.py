@@ -57,7 +57,7 @@ from .manifest import build_time
 from .model import Lod, Mesh, Scan
 from .orientation import resolve_up_axis
 from .output import write_outputs
-from .plan import check_plan, machine_memory, plan_build
+from .plan import check_plan, check_reading, machine_memory, plan_build
 from .preflight import preflight
 from .progress import Display, StageTiming
 from .publication import Publication
@@ -154,6 +154,7 @@ def plan_surface(scan: Scan, project: Project, display: Display) -> CloudIndex |
 def prepare_surface(project: Project, project_file: Path | None, display: Display) -> Surface:
     """The stages ``publisher build`` and ``publisher segment`` share: ingest (each file's faces
     labelled by its segment when segments have inputs), the plan, reconstruct, and the up axis resolved."""
+    check_reading(project.input_paths(), project.limits.memory_bytes(machine_memory()))  # before reading
     with display.stage("ingest"):
         per_segment = bool(project.segments) and project.segments[0].input is not None
         scan = fuse_scans([read_scan(path) for path in project.input_paths()], project_file=project_file,

@@ -26,7 +26,7 @@ from .progress import human_bytes
 
 __all__ = ["Workload", "StageEstimate", "Plan", "Calibration", "FEATURES", "load_calibration", "estimate",
            "machine_memory", "machine_cores", "cloud_workload", "mesh_workload", "check_plan",
-           "CALIBRATION_FILE", "held_bytes", "plan_build"]
+           "CALIBRATION_FILE", "held_bytes", "plan_build", "check_reading"]
 
 CALIBRATION_FILE = Path(__file__).with_name("calibration.json")
 
@@ -233,3 +233,22 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
         if smaller.fits:
             return plan, smaller
     return plan, None
+
+
+def check_reading(paths, limit: int, machine: int | None = None) -> None:
+    """Before any file is read: a one-line :class:`ConfigError` naming the file when the points its
+    header declares cannot even be read within ``limit`` bytes, with how many would fit."""
+    from .ingest.counts import HELD_PER_POINT, reading_bytes
+
+    machine = machine or machine_memory()
+    for path in paths:
+        declared = reading_bytes(Path(path))
+        if declared is None or declared[1] <= limit:
+            continue
+        points, needed = declared
+        share = f"{100 * limit / machine:.0f} % of this machine's {human_bytes(machine)}"
+        fits = int(limit / (needed / max(points, 1)))
+        raise ConfigError(f"declares {points:,} points: reading them needs about {human_bytes(needed)}, but this "
+                          f"build may use {human_bytes(limit)} ({share}); about {fits:,} points would fit "
+                          f"(about {HELD_PER_POINT} bytes per point besides the file's own): raise limits.memory, "
+                          "or cut the scan into tiles", path=Path(path), where="limits.memory")

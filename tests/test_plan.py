@@ -129,3 +129,21 @@ def test_a_build_past_the_memory_limit_stops_before_reconstructing(tmp_path, sma
     message = [line for line in err.splitlines() if "limits.memory" in line]
     assert len(message) == 1 and "may use 1 MB" in message[0] and "Traceback" not in err
     assert "reconstruct: started" not in err
+
+
+def test_a_file_too_large_to_read_is_refused_before_reading(tmp_path, small_column_ply):
+    """The header's count is enough: one line naming the file, the setting and the points that fit."""
+    from publisher.ingest.counts import declared_points
+    from publisher.plan import check_reading
+
+    points, record = declared_points(small_column_ply)
+    assert points == 40_000 and record == 16  # float32 xyz and RGBA8
+    check_reading([small_column_ply], limit=10**9)  # fits: nothing raised
+    with pytest.raises(ConfigError) as caught:
+        check_reading([small_column_ply], limit=1_000_000, machine=4 * 10**9)
+    text = str(caught.value)
+    assert "\n" not in text and str(small_column_ply) in text and "limits.memory" in text
+    assert "declares 40,000 points" in text and "17,857 points would fit" in text
+    assert declared_points(tmp_path / "missing.ply") is None
+    (tmp_path / "x.obj").write_text("v 0 0 0\n")
+    assert declared_points(tmp_path / "x.obj") is None

@@ -23,6 +23,7 @@ import pymeshlab
 from PIL import Image
 
 from .. import meshlab
+from ..child import run_in_child
 from ..errors import StageError
 from ..model import Mesh, Texture
 
@@ -200,6 +201,27 @@ def bake(target: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
     """
     if target.uvs is None or target.n_faces == 0:
         raise StageError("the bake target needs wedge UVs (run unwrap first)")
+    args = (target, source, size, max_distance)
+    if source.n_vertices + target.n_vertices >= ISOLATED_VERTICES:  # a long MeshLab call: interruptible
+        image = run_in_child(_meshlab_bake, *args, what="texture bake")
+    else:
+        image = _meshlab_bake(*args)
+    covered = coverage(target.uvs, size, size) > 0
+    fill = None
+    if background == "mean" and covered.any():
+        fill = np.rint(image[covered].mean(axis=0)).astype(np.uint8)
+    return Texture(dilate(image, covered, padding, fill))
+
+
+ISOLATED_VERTICES = 1_000_000
+"""Bakes whose source and target have at least this many vertices between them run in a child process
+(:mod:`publisher.child`): an interrupt then stops the build at once, and MeshLab's copy of a survey-size
+source is given back after each level."""
+
+
+def _meshlab_bake(target: Mesh, source: Mesh, size: int, max_distance: float) -> np.ndarray:
+    """(size, size, 3) uint8: MeshLab's transfer of ``source``'s colour to the texels of ``target``'s UVs
+    (texels farther than ``max_distance`` of the source's diagonal keep its pull-push fill)."""
     attribute = source_attribute(source)
     with tempfile.TemporaryDirectory(prefix="publisher-bake-") as tmp:
         folder = Path(tmp)
@@ -224,11 +246,7 @@ def bake(target: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
             image = np.asarray(im.convert("RGB"))
     if image.shape[:2] != (size, size):
         raise StageError(f"MeshLab baked a {image.shape[1]} x {image.shape[0]} image, not {size} x {size}")
-    covered = coverage(target.uvs, size, size) > 0
-    fill = None
-    if background == "mean" and covered.any():
-        fill = np.rint(image[covered].mean(axis=0)).astype(np.uint8)
-    return Texture(dilate(image, covered, padding, fill))
+    return image
 
 
 def sample_image(image: np.ndarray, uv: np.ndarray) -> np.ndarray:

@@ -337,12 +337,15 @@ class ColourSource:
 
     def __init__(self, source: Mesh) -> None:
         self.has_colour = source.colors is not None
-        self._ms = meshset(source.with_(uvs=None, texture=None)) if self.has_colour else None
+        self._source = source
+        self._ms = None  # loaded at the first transfer: a build that never recolours never copies the source
 
     def transfer(self, target: Mesh) -> Mesh:
         """``target`` with vertex colours from the source; labels and everything else kept."""
         if not self.has_colour:
             return target
+        if self._ms is None:
+            self._ms = meshset(self._source.with_(uvs=None, texture=None))
         ms = self._ms
         ms.add_mesh(to_pymeshlab(target.with_(colors=None, uvs=None, texture=None)))
         target_id = ms.current_mesh_id()

@@ -136,6 +136,19 @@ def test_bake_from_point_cloud(full, lod, unwrapped):
     assert colour_error(baked, pattern(lod.vertices)) < 8
 
 
+def test_a_large_bake_runs_in_a_child_process_with_the_same_texels(full, unwrapped, monkeypatch):
+    """Past ISOLATED_VERTICES the bake is interruptible (a child process) and gives the same image."""
+    import publisher.stages.bake as bake_module
+    from publisher.child import run_in_child
+
+    here = bake(unwrapped, full, size=256, padding=4).image
+    calls = []
+    monkeypatch.setattr(bake_module, "ISOLATED_VERTICES", 0)
+    monkeypatch.setattr(bake_module, "run_in_child", lambda *a, **k: calls.append(k["what"]) or run_in_child(*a, **k))
+    there = bake(unwrapped, full, size=256, padding=4).image
+    assert calls == ["texture bake"] and np.array_equal(here, there)
+
+
 def test_padding_fills_texels_around_charts(full, unwrapped):
     covered = coverage(unwrapped.uvs, 512) > 0
     distance, (rows, cols) = ndimage.distance_transform_edt(~covered, return_indices=True)
