@@ -3,6 +3,10 @@
     .venv/bin/python benchmarks/plan.py --calibrate            # measure, fit, write publisher/calibration.json
     .venv/bin/python benchmarks/plan.py --check 5000000        # plan vs measured for a 5M-point column
     .venv/bin/python benchmarks/plan.py --check 20000000 --laz # the same cloud written as LAZ
+    .venv/bin/python benchmarks/plan.py --fit                  # fit the saved runs again
+
+Every measurement is saved in benchmarks/plan-runs/ (the calibration's evidence, committed) and the fit
+uses all of them, so runs made at different times (a 20M cloud takes most of an hour) add up.
 
 Each run generates the sample column (publisher.demo.prepare_sample) with N points, writes a project with
 ``publisher init`` (its defaults: the density's depth, five levels, PDF and page) and builds it with
@@ -52,6 +56,7 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
     notes: list[str] = []
     current = ["start"]
     peaks: dict[str, int] = {}
+    last = [0]  # the latest sample: a stage shorter than the sampling interval has at least that
 
     def read_events() -> None:
         for line in child.stderr:
@@ -61,6 +66,7 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
                 continue
             if event.get("event") == "start":
                 current[0] = event["stage"]
+                peaks[event["stage"]] = max(peaks.get(event["stage"], 0), last[0])
             elif event.get("event") == "end":
                 stages[event["stage"]] = {"seconds": event["seconds"]}
                 current[0] = "between"
@@ -72,7 +78,7 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
     start = time.perf_counter()
     overall = 0
     while child.poll() is None:
-        rss = _tree_rss(child.pid)
+        rss = last[0] = _tree_rss(child.pid)
         overall = max(overall, rss)
         peaks[current[0]] = max(peaks.get(current[0], 0), rss)
         time.sleep(0.1)
@@ -138,23 +144,34 @@ def workload_of(run: dict, project: Path):
                     result["levels"][0]["faces"], recon.get("depth"))
 
 
-def calibrate(sizes: list[int], folder: Path) -> None:
+def measure(points: int, drop: int, folder: Path, runs: Path, laz: bool = False) -> dict:
+    """Build a generated column (init's defaults, depth lowered by ``drop``) and save the measurement as
+    ``runs/<points>-<drop>[-laz].json``: the workload, every stage's seconds and peak, wall and peak."""
+    work = folder / f"c{points}-{drop}{'-laz' if laz else ''}"
+    project, _ = prepared(work, points, drop, laz)
+    run = measured_build(project, work / "out")
+    w = workload_of(run, project)
+    saved = {"workload": w.__dict__, "stages": run["stages"], "wall": run["wall"], "peak": run["peak"],
+             "notes": run["notes"], "laz": laz, "date": time.strftime("%Y-%m-%d %H:%M"),
+             "load": os.getloadavg()[0]}
+    runs.mkdir(parents=True, exist_ok=True)
+    (runs / f"{points}-{drop}{'-laz' if laz else ''}.json").write_text(json.dumps(saved, indent=1))
+    print(f"measured {points:,} points, depth drop {drop}: {run['wall']:.0f} s, peak {run['peak'] / 1e9:.2f} GB",
+          flush=True)
+    return saved
+
+
+def fit(runs_folder: Path) -> None:
+    """Fit every stage of the saved runs and write publisher/calibration.json."""
     import numpy as np
     from scipy.optimize import nnls
 
-    from publisher.plan import CALIBRATION_FILE, FEATURES, Calibration, machine_cores, machine_memory
+    from publisher.plan import CALIBRATION_FILE, FEATURES, Calibration, Workload, machine_cores, machine_memory
 
-    runs = []
-    plan_runs = [(n, 0) for n in sizes] + [(sizes[-1], 2)]
-    for n, drop in plan_runs:
-        work = folder / f"c{n}-{drop}"
-        project, _ = prepared(work, n, drop)
-        run = measured_build(project, work / "out")
-        run["workload"] = workload_of(run, project)
-        runs.append(run)
-        print(f"measured {n:,} points, depth drop {drop}: {run['wall']:.0f} s, peak {run['peak'] / 1e9:.2f} GB",
-              flush=True)
-    names = [name for name in runs[0]["stages"]]
+    runs = [json.loads(p.read_text()) for p in sorted(runs_folder.glob("*.json"))]
+    for run in runs:
+        run["workload"] = Workload(**run["workload"])
+    names = list(dict.fromkeys(name for r in runs for name in r["stages"]))
     x = np.array([r["workload"].features() for r in runs])
     scale = x.max(axis=0)
     scale[scale == 0] = 1
@@ -171,11 +188,19 @@ def calibrate(sizes: list[int], folder: Path) -> None:
                                        "runs": [{"points": r["workload"].points, "depth": r["workload"].depth,
                                                  "poisson_points": r["workload"].poisson_points,
                                                  "faces": r["workload"].faces, "wall": round(r["wall"], 1),
-                                                 "peak": r["peak"]} for r in runs]})
+                                                 "peak": r["peak"], "load": round(r.get("load", 0), 1)}
+                                                for r in runs]})
     CALIBRATION_FILE.write_text(json.dumps(calibration.to_json(), indent=1) + "\n")
-    print(f"wrote {CALIBRATION_FILE} (features {', '.join(FEATURES)})")
+    load_calibration_cache_clear()
+    print(f"wrote {CALIBRATION_FILE} from {len(runs)} runs (features {', '.join(FEATURES)})")
     for run in runs:
         print_side_by_side(run)
+
+
+def load_calibration_cache_clear() -> None:
+    from publisher.plan import load_calibration
+
+    load_calibration.cache_clear()
 
 
 def _held(project: Path) -> int:
@@ -205,21 +230,28 @@ def print_side_by_side(run: dict) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--calibrate", action="store_true")
-    parser.add_argument("--sizes", default="250000,500000,1000000,2500000")
+    parser.add_argument("--calibrate", action="store_true",
+                        help="measure --sizes (and the last at depth - 2), then fit")
+    parser.add_argument("--sizes", default="250000,1000000,5000000")
     parser.add_argument("--check", type=int, default=0, help="plan vs measured for a column of N points")
     parser.add_argument("--laz", action="store_true", help="with --check: the cloud written as LAZ")
+    parser.add_argument("--runs", type=Path, default=REPO / "benchmarks" / "plan-runs",
+                        help="where measurements are saved and fitted from (default benchmarks/plan-runs)")
+    parser.add_argument("--fit", action="store_true", help="only fit the saved runs")
     parser.add_argument("--keep", help="work in this folder (kept) instead of a temporary one")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(dir=args.keep) as tmp:
         folder = Path(tmp)
         if args.calibrate:
-            calibrate([int(s) for s in args.sizes.split(",")], folder)
+            sizes = [int(v) for v in args.sizes.split(",")]
+            for points, drop in [(n, 0) for n in sizes] + [(sizes[-1], 2)]:
+                measure(points, drop, folder, args.runs)
         if args.check:
-            project, _ = prepared(folder / "check", args.check, laz=args.laz)
-            run = measured_build(project, folder / "check" / "out")
-            run["workload"] = workload_of(run, project)
+            run = measure(args.check, 0, folder, args.runs, args.laz)
+            run["workload"] = __import__("publisher.plan", fromlist=["Workload"]).Workload(**run["workload"])
             print_side_by_side(run)
+    if args.calibrate or args.fit:
+        fit(args.runs)
 
 
 if __name__ == "__main__":
