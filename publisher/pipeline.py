@@ -145,8 +145,7 @@ def plan_surface(scan: Scan, project: Project, display: Display) -> CloudIndex |
     index = None if cloud is None else index_cloud(cloud, project.reconstruct)
     limit = project.limits.memory_bytes(machine_memory())
     plan, smaller = plan_build(scan.mesh, project.reconstruct, limit, index, threads=project.reconstruct.threads)
-    for line in plan.lines():
-        display.note(f"plan: {line}")
+    display.note(f"plan: {plan.summary()}", {"plan": plan.to_json()})
     check_plan(plan, smaller)
     return index
 

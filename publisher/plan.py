@@ -135,6 +135,13 @@ class Plan:
         return (f"{what}: about {_duration(self.seconds)} and {human_bytes(self.peak_bytes)} at most "
                 f"(in {self.peak_stage}); this build may use {human_bytes(self.limit)}")
 
+    def to_json(self) -> dict:
+        """The workload, every stage's estimate, the peak, the total and the limit."""
+        return {"workload": dict(self.workload.__dict__), "seconds": round(self.seconds, 1),
+                "peak_bytes": self.peak_bytes, "limit_bytes": self.limit, "fits": self.fits,
+                "stages": [{"name": s.name, "seconds": round(s.seconds, 1), "peak_bytes": s.peak_bytes}
+                           for s in self.stages]}
+
     def lines(self) -> list[str]:
         """The summary, then one line per stage."""
         return [self.summary()] + [f"  {s.name:<12} {_duration(s.seconds):>9}  {human_bytes(s.peak_bytes):>9}"

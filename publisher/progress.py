@@ -63,12 +63,13 @@ class Display:
         self.timings.append(timing)
         self._ended(timing)
 
-    def note(self, text: str) -> None:
-        """A line of information for the user (the build's plan), kept in :attr:`notes` and shown."""
+    def note(self, text: str, data: dict | None = None) -> None:
+        """A line of information for the user (the build's plan), kept in :attr:`notes` and shown;
+        ``data`` the same as a JSON object, for the JSON display."""
         self.notes.append(text)
-        self._noted(text)
+        self._noted(text, data)
 
-    def _noted(self, text: str) -> None:
+    def _noted(self, text: str, data: dict | None) -> None:
         """Called with each note."""
 
     @contextmanager
@@ -106,7 +107,7 @@ class LineDisplay(Display):
     def _ended(self, timing: StageTiming) -> None:
         self._say(f"{timing.name}: done in {timing.seconds:.1f} s, {timing.memory()}")
 
-    def _noted(self, text: str) -> None:
+    def _noted(self, text: str, data: dict | None) -> None:
         self._say(text)
 
 
@@ -140,8 +141,8 @@ class JsonDisplay(Display):
         self._event(event="end", stage=timing.name, seconds=round(timing.seconds, 3), peak_rss=timing.peak_rss,
                     child_peak_rss=timing.child_peak_rss)
 
-    def _noted(self, text: str) -> None:
-        self._event(event="note", text=text)
+    def _noted(self, text: str, data: dict | None) -> None:
+        self._event(event="note", text=text, **({"data": data} if data is not None else {}))
 
 
 class TerminalDisplay(Display):
@@ -153,7 +154,7 @@ class TerminalDisplay(Display):
 
         self._console = Console(file=stream or sys.stderr)
 
-    def _noted(self, text: str) -> None:
+    def _noted(self, text: str, data: dict | None) -> None:
         self._console.print(text, markup=False, highlight=False)
 
     @contextmanager

@@ -47,8 +47,9 @@ class CliResult:
     err: str
 
 
-PROGRESS_LINE = re.compile(r"^publisher: [a-z][a-z-]*: (started|done in )")
-"""A line of the progress a build writes on stderr when it is not a terminal (publisher.progress.LineDisplay)."""
+PROGRESS_LINE = re.compile(r"^publisher: ([a-z][a-z-]*: (started|done in )|plan: )")
+"""A line of the progress a build writes on stderr when it is not a terminal (publisher.progress.LineDisplay),
+or its plan."""
 
 
 def messages(err: str) -> list[str]:

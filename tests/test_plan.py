@@ -109,10 +109,11 @@ def test_the_memory_setting_reads_shares_and_sizes():
 
 def test_notes_are_lines_and_json_events():
     lines, events = io.StringIO(), io.StringIO()
-    LineDisplay(lines).note("plan: about 3 min")
-    JsonDisplay(events).note("plan: about 3 min")
+    LineDisplay(lines).note("plan: about 3 min", {"plan": {"seconds": 180}})
+    JsonDisplay(events).note("plan: about 3 min", {"plan": {"seconds": 180}})
     assert lines.getvalue() == "publisher: plan: about 3 min\n"
-    assert json.loads(events.getvalue())["event"] == "note"
+    event = json.loads(events.getvalue())
+    assert event["event"] == "note" and event["data"] == {"plan": {"seconds": 180}}
 
 
 @pytest.mark.slow
