@@ -28,6 +28,7 @@ from .annotations import annotation_config, annotation_panel, annotation_views, 
 from .bundle import boot_script, page_style
 from .draco_decoder import DracoDecoder
 from .escape import csp_hash, payload_text, script_json, script_text
+from .evidence import evidence_config, evidence_panel
 from .house import house_css, house_logo
 from .octets import CHARSET, marker, page_bytes
 from .report import report_panel
@@ -99,8 +100,8 @@ def page_config(publication: Publication, lods: list[Lod], payloads: list[Payloa
     """What the viewer script reads from the page (JSON): ids, names, colours, views (those of the View
     menu, then one per section with its plane, then the ones fitted around annotations), levels, rights,
     the annotations' pins, the scan's ``origin`` (3,) (the copy tool and the measurements write file
-    coordinates: a point of the model plus the origin) and the tours' steps (their words are in the page's
-    HTML)."""
+    coordinates: a point of the model plus the origin), the tours' steps (their words are in the page's
+    HTML) and each segment's evidence kind with the kinds' colours and patterns (None: ``[paradata]`` off)."""
     project = publication.project
     centre, radius = bounding_sphere(lods[0].mesh)
     return {
@@ -114,6 +115,7 @@ def page_config(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "segments": [{"id": s.id, "name": s.name, "colour": list(s.colour)} for s in publication.segments],
         "rights": rights_lines(project.object), "watermark": project.html.watermark,
         "tours": [tour_config(t) for t in publication.tours],
+        "evidence": evidence_config(publication),
     }
 
 
@@ -213,6 +215,7 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "views": [{"id": v.id, "title": v.title} for v in publication.views]
         + [{"id": v["id"], "title": v["title"]} for v in _section_views(publication, lods)],
         "segments": [_segment_view(s) for s in publication.segments],
+        "evidence": evidence_panel(publication, ascii_url),
         "annotations": [annotation_panel(a, ascii_url) for a in publication.annotations],
         "categories": list(dict.fromkeys(a.category for a in publication.annotations if a.category)),
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}

@@ -1,7 +1,8 @@
 // Keyboard access to the 3D view (when the canvas has focus): arrows orbit, Shift+arrows pan,
-// + and - zoom, 0 or Home resets, M toggles measuring, O the orthographic camera; while a tool that
-// takes surface points is on, Space puts a point at the centre of the view (pan it there with Shift+
-// arrows) and Enter finishes a polyline or an area. Escape ends the tool that is on (from anywhere
+// + and - zoom, 0 or Home resets, M toggles measuring, O the orthographic camera, E colour by evidence;
+// while a tool that takes surface points is on, Space puts a point at the centre of the view (pan it
+// there with Shift+arrows) and Enter finishes a polyline or an area; colouring by evidence with no such
+// tool on, Space opens the Info of the part at the centre. Escape ends the tool that is on (from anywhere
 // in the page, unless a dialog or menu has it).
 
 export function bindKeys(viewer) {
@@ -22,9 +23,12 @@ export function bindKeys(viewer) {
       case '0': case 'Home': viewer.setView('default'); break;
       case 'm': case 'M': document.getElementById('hp-measure').click(); break;
       case 'o': case 'O': document.getElementById('hp-projection').click(); break;
+      case 'e': case 'E': if (viewer.config.evidence) viewer.toggleEvidence(); else handled = false; break;
       case ' ': {
         const tool = viewer.activeTool();
-        if (tool) tool.pick(...viewer.picker.centre()); else handled = false; // every tool's pick(x, y)
+        if (tool) tool.pick(...viewer.picker.centre()); // every tool's pick(x, y)
+        else if (viewer.segments.byEvidence) viewer.pickPart(...viewer.picker.centre());
+        else handled = false;
         break;
       }
       case 'Enter':

@@ -44,7 +44,7 @@ class Viewer {
     this.segments = new Segments(config.segments, () => {
       this.stage.changed();
       if (this.section) this.section.changed(); // the outline follows the parts drawn
-    });
+    }, { evidence: config.evidence || null, pixelRatio: this.stage.renderer.getPixelRatio() });
     this.picker = new SurfacePicker(this.stage, this.pivot, () => this.pickables());
     this.measure = new Measure(this.stage, this.pivot, {
       units: config.units, radius: this.radius, origin: config.origin || [0, 0, 0], picker: this.picker,
@@ -89,15 +89,34 @@ class Viewer {
     return this.current >= 0 && this.levels[this.current] ? this.segments.pickable(this.levels[this.current]) : [];
   }
 
-  /** The name of the segment `mesh` draws (in any level). */
-  partOf(mesh) {
+  /** The id of the segment `mesh` draws (in any level), or null. */
+  segmentOf(mesh) {
     for (const level of this.levels) {
       if (!level) continue;
-      for (const [id, m] of level.meshes) {
-        if (m === mesh) return (this.config.segments.find((s) => s.id === id) || { name: id }).name;
-      }
+      for (const [id, m] of level.meshes) if (m === mesh) return id;
     }
-    return '';
+    return null;
+  }
+
+  /** The name of the segment `mesh` draws (in any level). */
+  partOf(mesh) {
+    const id = this.segmentOf(mesh);
+    return id === null ? '' : (this.config.segments.find((s) => s.id === id) || { name: id }).name;
+  }
+
+  /** Colouring by evidence, a click (or Space) on a part opens its Info (kind, basis, sources, who
+   * decided); true when one was hit at page pixel (x, y). */
+  pickPart(x, y) {
+    const id = this.segmentOf(this.picker.meshAt(x, y));
+    if (id === null) return false;
+    showInfo(id, false);
+    const info = $(`#hp-info [data-segment-info="${id}"]`);
+    const status = $('#hp-evidence-status');
+    if (info && status) { // the kind and its basis, read out where the focus stays
+      const words = (selector) => { const el = info.querySelector(selector); return el ? el.textContent.trim() : ''; };
+      status.textContent = [words('h3'), words('.evidence-kind'), words('.evidence-basis')].filter(Boolean).join(': ');
+    }
+    return true;
   }
 
   /** A click (no drag) on the canvas: the copy tool's point, else a pin (the measure tool has its own). */
@@ -113,6 +132,7 @@ class Viewer {
       else if (!this.measure.active) {
         const note = this.pins.pick(e.clientX, e.clientY);
         if (note) this.notes.open(note.id);
+        else if (this.segments.byEvidence) this.pickPart(e.clientX, e.clientY);
       }
     });
   }
@@ -241,6 +261,7 @@ class Viewer {
       camera: this.stage.cameraState(),
       ghosted: this.config.segments.filter((s) => this.segments.drawn(s.id) === 'ghost').map((s) => s.id),
       renderMode: this.segments.renderMode,
+      colours: this.segments.colours(),
       note: this.notes ? this.notes.openId : null,
       frames: this.stage.frames,
       timings: this.timings,
@@ -318,7 +339,11 @@ function wire(viewer) {
   }
   $('#hp-show-all').addEventListener('click', () => segments.showAll());
   $('#hp-ghost').addEventListener('change', (e) => segments.setGhost(e.target.checked));
-  $('#hp-colour').addEventListener('change', (e) => segments.setColourBy(e.target.checked));
+  $('#hp-colour').addEventListener('change', (e) => {
+    segments.setColourBy(e.target.checked);
+    if (e.target.checked && segments.byEvidence) viewer.setEvidence(false); // the part colours, as asked
+  });
+  wireEvidence(viewer);
   const sync = () => {
     for (const item of $$('#hp-parts [data-segment]')) {
       item.querySelector('.hp-seg-visible').checked = segments.visible.get(item.dataset.segment);
@@ -336,6 +361,25 @@ function wire(viewer) {
   // report: the Report panel and the guided tours (report.js, tour.js)
   viewer.tours = new Tours(viewer, config.tours || []);
   viewer.report = new Report(viewer);
+}
+
+/** Colour by evidence: the Parts panel's checkbox (and E on the view) shows the evidence colours and
+ * the legend; off, the colours before it come back. */
+function wireEvidence(viewer) {
+  const box = $('#hp-evidence');
+  const legend = $('#hp-evidence-legend');
+  const status = $('#hp-evidence-status');
+  viewer.setEvidence = (on) => {
+    if (!box) return;
+    viewer.segments.setEvidence(on);
+    box.checked = viewer.segments.byEvidence;
+    legend.hidden = !viewer.segments.byEvidence;
+    status.textContent = viewer.segments.byEvidence
+      ? `Coloured by evidence: ${[...legend.querySelectorAll('li')].map((li) => li.textContent.trim()).join(' ')}`
+      : 'Coloured as before.';
+  };
+  viewer.toggleEvidence = () => viewer.setEvidence(!viewer.segments.byEvidence);
+  if (box) box.addEventListener('change', () => viewer.setEvidence(box.checked));
 }
 
 /** The measurement panel: the kind, Finish, the exports and Delete all. */
@@ -405,13 +449,19 @@ function wireSection(viewer) {
   sync();
 }
 
-function showInfo(id) {
+/** Open the Info panel on segment `id`; `focus` moves the focus there (a pick on the view keeps it on
+ * the view, so the keys go on working; the panel is announced). */
+function showInfo(id, focus = true) {
   for (const section of $$('#hp-info [data-segment-info]')) section.hidden = section.dataset.segmentInfo !== id;
   const button = $('[data-panel="hp-info"]');
   const panel = $('#hp-info');
   panel.classList.add('open');
   if (button) button.setAttribute('aria-expanded', 'true');
-  panel.focus();
+  if (focus) panel.focus();
+  else {
+    const shown = $(`#hp-info [data-segment-info="${id}"]`);
+    if (shown) shown.scrollIntoView({ block: 'nearest' });
+  }
 }
 
 function togglePanel(button) {

@@ -15,15 +15,26 @@ export class SurfacePicker {
     this.raycaster = new THREE.Raycaster();
   }
 
-  /** {world, model} (THREE.Vector3 each) of the surface point under page pixel (x, y), or null. */
-  at(x, y) {
+  /** The nearest hit (three's intersection) of the pickable meshes under page pixel (x, y), or null. */
+  hit(x, y) {
     const rect = this.stage.canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(((x - rect.left) / rect.width) * 2 - 1, -((y - rect.top) / rect.height) * 2 + 1);
     this.stage.camera.updateMatrixWorld(); // the camera may have moved since the last frame
     this.raycaster.setFromCamera(ndc, this.stage.camera);
-    const hits = this.raycaster.intersectObjects(this.pickables(), false);
-    if (!hits.length) return null;
-    const { point, face, object } = hits[0];
+    return this.raycaster.intersectObjects(this.pickables(), false)[0] || null;
+  }
+
+  /** The mesh under page pixel (x, y), or null. */
+  meshAt(x, y) {
+    const hit = this.hit(x, y);
+    return hit ? hit.object : null;
+  }
+
+  /** {world, model} (THREE.Vector3 each) of the surface point under page pixel (x, y), or null. */
+  at(x, y) {
+    const hit = this.hit(x, y);
+    if (!hit) return null;
+    const { point, face, object } = hit;
     const position = object.geometry.attributes.position;
     let best = point.clone();
     let bestPx = SNAP_PX;

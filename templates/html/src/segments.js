@@ -1,11 +1,13 @@
-// Segment layers: visible / hidden (or ghosted) per segment, isolate, colour by segment, and the render
-// mode a view asks for (solid, transparent, wireframe, solid with wireframe). The state lives here once
-// and is applied to every loaded level, so switching level keeps what the user chose.
+// Segment layers: visible / hidden (or ghosted) per segment, isolate, colour by segment or by evidence,
+// and the render mode a view asks for (solid, transparent, wireframe, solid with wireframe). The state
+// lives here once and is applied to every loaded level, so switching level keeps what the user chose.
 import * as THREE from 'three';
+import { evidenceMaterials } from './evidence.js';
 
 export class Segments {
-  /** `segments`: [{id, name, colour: [r, g, b]}] from the page's config. */
-  constructor(segments, onChange) {
+  /** `segments`: [{id, name, colour: [r, g, b]}] from the page's config; `evidence`: its evidence
+   * ({kinds, segments}, or null: no evidence mode), drawn with strokes `pixelRatio` pixels wide. */
+  constructor(segments, onChange, { evidence = null, pixelRatio = 1 } = {}) {
     this.list = segments;
     this.visible = new Map(segments.map((s) => [s.id, true]));
     this.ghost = false;
@@ -13,6 +15,8 @@ export class Segments {
     this.renderMode = 'solid';
     this.variants = new WeakMap(); // material -> {mode: its variant for that render mode}
     this.colourBy = false;
+    this.byEvidence = false; // over colourBy while on; colourBy is kept for when it goes off
+    this.evidenceMaterials = evidence ? evidenceMaterials(evidence, pixelRatio) : new Map();
     this.levels = [];
     this.onChange = onChange;
     this.ghostMaterial = new THREE.MeshStandardMaterial({
@@ -52,6 +56,8 @@ export class Segments {
     if (!made) this.variants.set(material, made = {});
     if (!made[mode]) {
       const copy = material.clone();
+      // clone() keeps neither the shader change nor its defines (an evidence pattern's)
+      Object.assign(copy, { defines: { ...material.defines }, onBeforeCompile: material.onBeforeCompile });
       if (mode === 'transparent') Object.assign(copy, { transparent: true, opacity: 0.45, depthWrite: false });
       if (mode === 'wireframe') copy.wireframe = true;
       // the solid under its wireframe is pushed back a little so the lines are not lost in it
@@ -107,6 +113,18 @@ export class Segments {
     this.apply();
   }
 
+  /** Colour by evidence on or off (off: the colours before it, by part or the surface's own). */
+  setEvidence(on) {
+    this.byEvidence = !!on && this.evidenceMaterials.size > 0;
+    this.apply();
+  }
+
+  /** What colours the solid parts: "evidence", "part" or "surface". */
+  colours() {
+    if (this.byEvidence) return 'evidence';
+    return this.colourBy ? 'part' : 'surface';
+  }
+
   /** Ids of the segments drawn solid. */
   shown() {
     return this.list.filter((s) => this.visible.get(s.id)).map((s) => s.id);
@@ -124,6 +142,7 @@ export class Segments {
         const on = drawn === 'solid';
         mesh.visible = drawn !== 'hidden';
         if (!on) mesh.material = this.ghostMaterial;
+        else if (this.byEvidence && this.evidenceMaterials.has(id)) mesh.material = this.variant(this.evidenceMaterials.get(id));
         else if (this.colourBy) mesh.material = this.variant(this.colourMaterials.get(id) || mesh.userData.surface);
         else mesh.material = this.variant(mesh.userData.surface);
         this.wire(mesh, on && this.renderMode === 'solid-wireframe');
