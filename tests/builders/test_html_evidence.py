@@ -230,3 +230,50 @@ def test_colour_by_part_ends_the_evidence_mode(page):
     settle(page)
     assert state(page)["colours"] == "part"
     assert not page.locator("#hp-evidence").is_checked() and page.locator("#hp-evidence-legend").is_hidden()
+
+
+@pytest.mark.parametrize("mode", ["transparent", "wireframe", "solid-wireframe"])
+def test_every_render_mode_keeps_each_kinds_pattern(page, mode):
+    """A view's render mode draws copies of the materials: each keeps its kind's colour and pattern (and
+    compiles: a shader error would be a console error)."""
+    page.locator("#hp-evidence").check()
+    page.evaluate("(mode) => { const s = window.heritageViewer.segments; s.renderMode = mode; s.apply(); }", mode)
+    settle(page)
+    drawn = page.evaluate("""() => { const v = window.heritageViewer; const level = v.levels[v.current];
+        return Object.fromEntries([...level.meshes].map(([id, m]) => [id, {pattern: m.material.defines.HP_PATTERN,
+            colour: m.material.color.toArray().map((c) => Math.round(c * 255)), wireframe: m.material.wireframe}])); }""")
+    for segment_id, kind in KIND_OF.items():
+        assert drawn[segment_id]["pattern"] == ["solid", "dots", "lines", "hatch"].index(KINDS[kind].pattern)
+        assert tuple(drawn[segment_id]["colour"]) == KINDS[kind].colour
+        assert drawn[segment_id]["wireframe"] == (mode == "wireframe")
+    page.evaluate("() => { const s = window.heritageViewer.segments; s.renderMode = 'solid'; s.apply(); }")
+
+
+def test_a_screenshot_in_the_mode_carries_its_key(page, tmp_path):
+    """The saved picture has one more line below it in the mode: the legend's words."""
+    from PIL import Image
+
+    def band_height() -> int:
+        with page.expect_download() as download:
+            page.click("#hp-shot")
+        path = tmp_path / "shot.png"
+        download.value.save_as(path)
+        return Image.open(path).size[1] - page.evaluate("() => window.heritageViewer.stage.canvas.height")
+
+    plain = band_height()
+    page.locator("#hp-evidence").check()
+    key = page.evaluate("() => window.heritageViewer.evidenceKey()")
+    assert key.startswith("Coloured by evidence. Surveyed (plain): Shaft")
+    assert "Restored (dotted): Plinth" in key and "Hypothesis (cross-hatched): Capital" in key
+    assert band_height() > plain
+
+
+def test_the_folder_variant_has_the_mode(browser, built):
+    with ready_page(browser, built[1] / "html" / "index.html") as watched:
+        page = watched.page
+        page.focus("#hp-canvas")
+        page.keyboard.press("e")
+        settle(page)
+        assert state(page)["colours"] == "evidence"
+        assert page.get_by_role("region", name="Evidence").locator("li").count() == len(PRESENT)
+        watched.assert_clean()

@@ -329,7 +329,8 @@ function wire(viewer) {
   $('#hp-tilt').addEventListener('click', () => viewer.orientation.rotate('horizontal'));
   $('#hp-roll').addEventListener('click', () => viewer.orientation.rotate('view'));
   $('#hp-orient-reset').addEventListener('click', () => viewer.orientation.reset());
-  $('#hp-shot').addEventListener('click', () => saveScreenshot(viewer.stage, rightsLines(config), config.watermark, `${config.id}-view`));
+  $('#hp-shot').addEventListener('click', () => saveScreenshot(viewer.stage,
+    [viewer.evidenceKey(), ...rightsLines(config)].filter(Boolean), config.watermark, `${config.id}-view`));
 
   for (const item of $$('#hp-parts [data-segment]')) {
     const id = item.dataset.segment;
@@ -375,10 +376,21 @@ function wireEvidence(viewer) {
     box.checked = viewer.segments.byEvidence;
     legend.hidden = !viewer.segments.byEvidence;
     status.textContent = viewer.segments.byEvidence
-      ? `Coloured by evidence: ${[...legend.querySelectorAll('li')].map((li) => li.textContent.trim()).join(' ')}`
+      ? `Coloured by evidence: ${[...legend.querySelectorAll('li')].map((li) => li.textContent.replace(/\s+/g, ' ').trim()).join(' ')}`
       : 'Coloured as before.';
   };
   viewer.toggleEvidence = () => viewer.setEvidence(!viewer.segments.byEvidence);
+  /** The legend as one line for a screenshot in the mode (the picture's key), else null. */
+  viewer.evidenceKey = () => {
+    if (!viewer.segments.byEvidence) return null;
+    const patterns = { solid: 'plain', dots: 'dotted', lines: 'striped', hatch: 'cross-hatched' };
+    const kinds = [...legend.querySelectorAll('li')].map((li) => {
+      const pattern = Object.keys(patterns).find((p) => li.querySelector(`.pattern-${p}`));
+      const parts = [...li.querySelectorAll('.evidence-parts bdi')].map((b) => b.textContent).join(', ');
+      return `${li.querySelector('strong').textContent} (${patterns[pattern]}): ${parts}`;
+    });
+    return `Coloured by evidence. ${kinds.join('; ')}`;
+  };
   if (box) box.addEventListener('change', () => viewer.setEvidence(box.checked));
 }
 
