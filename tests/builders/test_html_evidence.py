@@ -76,6 +76,45 @@ def test_the_page_says_what_paradata_json_says(tmp_path):
     assert 'id="hp-evidence"' not in off and 'id="hp-evidence-legend"' not in off
 
 
+# Machado, Oliveira and Fernandes (2009): linear-RGB simulation of full protanopia, deuteranopia, tritanopia
+DICHROMACY = {
+    "protanopia": [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216], [-0.003882, -0.048116, 1.051998]],
+    "deuteranopia": [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]],
+    "tritanopia": [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602], [0.004733, 0.691367, 0.303900]],
+}
+
+
+def _linear(colour) -> np.ndarray:
+    c = np.asarray(colour, float) / 255
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _lab(linear: np.ndarray) -> np.ndarray:
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ np.clip(linear, 0, 1)
+    t = xyz / [0.95047, 1.0, 1.08883]  # D65 white
+    f = np.where(t > 0.008856, np.cbrt(t), 7.787 * t + 16 / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_the_four_colours_stay_apart_for_colour_blind_readers_and_stand_out():
+    """Every pair of kinds more than 20 CIELAB units apart in normal vision and under each full
+    dichromacy, and each kind at least 4:1 against the page's background (#202124)."""
+    from itertools import combinations
+
+    from tests.builders.browser import BACKGROUND
+
+    def luminance(colour) -> float:
+        return float(np.dot([0.2126, 0.7152, 0.0722], _linear(colour)))
+
+    for vision, matrix in {"normal": np.eye(3), **DICHROMACY}.items():
+        for a, b in combinations(KINDS, 2):
+            seen = [_lab(np.asarray(matrix) @ _linear(KINDS[k].colour)) for k in (a, b)]
+            assert np.linalg.norm(seen[0] - seen[1]) > 20, (vision, a, b)  # red/green: 16 for a deuteranope
+    for kind, shown in KINDS.items():
+        assert (luminance(shown.colour) + 0.05) / (luminance(BACKGROUND) + 0.05) >= 4, kind
+    assert len({k.pattern for k in KINDS.values()}) == len(KINDS)  # and a pattern of its own each
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     folder = tmp_path_factory.mktemp("evidence")
