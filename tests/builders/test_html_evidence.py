@@ -90,7 +90,8 @@ def _linear(colour) -> np.ndarray:
 
 
 def _lab(linear: np.ndarray) -> np.ndarray:
-    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ np.clip(linear, 0, 1)
+    to_xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
+    xyz = to_xyz @ np.clip(linear, 0, 1)
     t = xyz / [0.95047, 1.0, 1.08883]  # D65 white
     f = np.where(t > 0.008856, np.cbrt(t), 7.787 * t + 16 / 116)
     return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
@@ -211,7 +212,8 @@ def test_the_legend_names_each_kind_present_in_words(page, built):
     for i, kind in enumerate(PRESENT):
         swatch = items.nth(i).locator(".evidence-swatch")
         assert swatch.get_attribute("aria-hidden") == "true"
-        assert swatch.evaluate("(s) => getComputedStyle(s).backgroundColor") == "rgb({}, {}, {})".format(*KINDS[kind].colour)
+        colour = swatch.evaluate("(s) => getComputedStyle(s).backgroundColor")
+        assert colour == "rgb({}, {}, {})".format(*KINDS[kind].colour)
         image = swatch.evaluate("(s) => getComputedStyle(s).backgroundImage")
         assert (image == "none") == (KINDS[kind].pattern == "solid"), (kind, image)
 
@@ -279,8 +281,9 @@ def test_every_render_mode_keeps_each_kinds_pattern(page, mode):
     page.evaluate("(mode) => { const s = window.heritageViewer.segments; s.renderMode = mode; s.apply(); }", mode)
     settle(page)
     drawn = page.evaluate("""() => { const v = window.heritageViewer; const level = v.levels[v.current];
-        return Object.fromEntries([...level.meshes].map(([id, m]) => [id, {pattern: m.material.defines.HP_PATTERN,
-            colour: m.material.color.toArray().map((c) => Math.round(c * 255)), wireframe: m.material.wireframe}])); }""")
+        return Object.fromEntries([...level.meshes].map(([id, m]) => [id, {
+            pattern: m.material.defines.HP_PATTERN, colour: m.material.color.toArray().map((c) => Math.round(c * 255)),
+            wireframe: m.material.wireframe}])); }""")
     for segment_id, kind in KIND_OF.items():
         assert drawn[segment_id]["pattern"] == ["solid", "dots", "lines", "hatch"].index(KINDS[kind].pattern)
         assert tuple(drawn[segment_id]["colour"]) == KINDS[kind].colour

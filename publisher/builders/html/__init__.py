@@ -19,6 +19,7 @@ from ..built import Built
 from .bundle import bundle_path, viewer_script
 from .draco_decoder import DracoDecoder, decoder_files
 from .escape import payload_text, script_json
+from .evidence import evidence_entries
 from .models import choose_lods, encode_levels, lighter_levels
 from .package import deterministic_zip
 from .page import Payload, render_page
@@ -102,8 +103,9 @@ def _html_files(publication: Publication):
         inline.append(Payload(lod.name, *payload_text(glb, compress, _inline_text(compress)), len(glb)))
         scripts.append(Payload(lod.name, *payload_text(glb, compress, "base64"), len(glb)))
     ident = publication.identifier
-    single = render_page(publication, lods, inline, viewer, single=True, decoder=decoder)
-    folder = render_page(publication, lods, scripts, viewer, single=False, decoder=decoder)
+    evidence = evidence_entries(publication)  # once: it measures the full level's faces
+    single = render_page(publication, lods, inline, viewer, single=True, evidence=evidence, decoder=decoder)
+    folder = render_page(publication, lods, scripts, viewer, single=False, evidence=evidence, decoder=decoder)
     files = {
         "html/index.html": folder,
         "html/viewer.js": viewer.encode("utf-8"),

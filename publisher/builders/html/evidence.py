@@ -17,7 +17,7 @@ from ...model import Link
 from ...publication import Publication
 from ...records.paradata import paradata
 
-__all__ = ["EvidenceKind", "KINDS", "evidence_config", "evidence_panel"]
+__all__ = ["EvidenceKind", "KINDS", "evidence_entries", "evidence_config", "evidence_panel"]
 
 
 @dataclass(frozen=True)
@@ -42,17 +42,18 @@ PATTERNS = ("solid", "dots", "lines", "hatch")
 """The viewer's pattern numbers (templates/html/src/evidence.js): the index in this tuple."""
 
 
-def _entries(publication: Publication) -> list[dict] | None:
-    """paradata.json's evidence entries, or None when ``[paradata]`` is off (no record, no mode)."""
+def evidence_entries(publication: Publication) -> list[dict] | None:
+    """paradata.json's evidence entries (one per segment: kind, basis, sources, decided_by, date, given,
+    area_share), or None when ``[paradata]`` is off (no record, no mode). Each call measures the full
+    level's face areas: the builder asks once for both pages."""
     if not publication.project.paradata.enabled:
         return None
     return paradata(publication)["evidence"]
 
 
-def evidence_config(publication: Publication) -> dict | None:
-    """The viewer's part: ``kinds`` {kind: {colour (3,) 0-255, pattern (an index of PATTERNS)}} of the
-    kinds present and ``segments`` {segment id: kind}; None when ``[paradata]`` is off."""
-    entries = _entries(publication)
+def evidence_config(entries: list[dict] | None) -> dict | None:
+    """The viewer's part of :func:`evidence_entries`: ``kinds`` {kind: {colour (3,) 0-255, pattern (an
+    index of PATTERNS)}} of the kinds present and ``segments`` {segment id: kind}; None: no mode."""
     if entries is None:
         return None
     present = [kind for kind in KINDS if any(e["kind"] == kind for e in entries)]
@@ -69,20 +70,21 @@ def _percent(share: float) -> str:
     return "under 1 %" if 0 < share < 0.005 else f"{share:.0%}".replace("%", " %")
 
 
-def evidence_panel(publication: Publication, ascii_url) -> dict | None:
-    """The template's part: ``legend`` (each kind present, in KINDS' order: word, meaning, css colour,
-    pattern, the names of its parts and their share of the surface as text) and ``segments`` {segment
-    id: kind, word, css colour, pattern, basis, sources [{label, href}], decided_by, date, given};
-    ``ascii_url`` makes each source's address ASCII (see page.ascii_url). None when ``[paradata]`` is off."""
-    entries = _entries(publication)
+def evidence_panel(entries: list[dict] | None, ascii_url) -> dict | None:
+    """The template's part of :func:`evidence_entries`: ``legend`` (each kind present, in KINDS' order:
+    word, meaning, css colour, pattern, the names of its parts and their share of the surface as text)
+    and ``segments`` {segment id: kind, word, css colour, pattern, basis, sources [{label, href}],
+    decided_by, date, given};
+    ``ascii_url`` makes each source's address ASCII (see page.ascii_url). None: no mode."""
     if entries is None:
         return None
     legend = []
     for kind, shown in KINDS.items():
         parts = [e for e in entries if e["kind"] == kind]
         if parts:
-            legend.append({"kind": kind, "word": shown.word, "meaning": shown.meaning, "css_colour": _css(shown.colour),
-                           "pattern": shown.pattern, "parts": [e["name"] for e in parts],
+            legend.append({"kind": kind, "word": shown.word, "meaning": shown.meaning,
+                           "css_colour": _css(shown.colour), "pattern": shown.pattern,
+                           "parts": [e["name"] for e in parts],
                            "share": _percent(sum(e["area_share"] for e in parts))})
     segments = {}
     for e in entries:

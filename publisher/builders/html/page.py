@@ -96,12 +96,14 @@ def _lod_entry(lod: Lod, payload: Payload) -> dict:
             "vertices": int(lod.mesh.n_vertices), "encoding": payload.encoding, "bytes": payload.glb_bytes}
 
 
-def page_config(publication: Publication, lods: list[Lod], payloads: list[Payload]) -> dict:
+def page_config(publication: Publication, lods: list[Lod], payloads: list[Payload],
+                evidence: list[dict] | None) -> dict:
     """What the viewer script reads from the page (JSON): ids, names, colours, views (those of the View
     menu, then one per section with its plane, then the ones fitted around annotations), levels, rights,
     the annotations' pins, the scan's ``origin`` (3,) (the copy tool and the measurements write file
     coordinates: a point of the model plus the origin), the tours' steps (their words are in the page's
-    HTML) and each segment's evidence kind with the kinds' colours and patterns (None: ``[paradata]`` off)."""
+    HTML) and each segment's evidence kind with the kinds' colours and patterns (``evidence``: the entries
+    of :func:`.evidence.evidence_entries`; None: ``[paradata]`` off, no mode)."""
     project = publication.project
     centre, radius = bounding_sphere(lods[0].mesh)
     return {
@@ -115,7 +117,7 @@ def page_config(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "segments": [{"id": s.id, "name": s.name, "colour": list(s.colour)} for s in publication.segments],
         "rights": rights_lines(project.object), "watermark": project.html.watermark,
         "tours": [tour_config(t) for t in publication.tours],
-        "evidence": evidence_config(publication),
+        "evidence": evidence_config(evidence),
     }
 
 
@@ -183,12 +185,13 @@ def _ascii_script(code: str, what: str) -> str:
 
 
 def render_page(publication: Publication, lods: list[Lod], payloads: list[Payload], viewer: str, *,
-                single: bool, decoder: DracoDecoder | None = None) -> bytes:
+                single: bool, evidence: list[dict] | None, decoder: DracoDecoder | None = None) -> bytes:
     """The HTML page: ``single`` inlines the payloads and the viewer (raw gzip blocks in a windows-1252
     page, the viewer run by the boot script, when ``html.compress_payload``; else base64 blocks and the
     viewer as plain inline code); otherwise a UTF-8 page that loads ``model.js`` and ``viewer.js`` from
     beside itself (classic scripts work from file://). ``decoder``: the Draco decoder, when some level
-    is Draco-compressed (inline, or ``draco_decoder.js`` beside the folder's page)."""
+    is Draco-compressed (inline, or ``draco_decoder.js`` beside the folder's page). ``evidence``: the
+    segments' evidence entries (:func:`.evidence.evidence_entries`; None: no evidence mode)."""
     project = publication.project
     packed = single and project.html.compress_payload
     blocks = _Blocks()
@@ -215,12 +218,12 @@ def render_page(publication: Publication, lods: list[Lod], payloads: list[Payloa
         "views": [{"id": v.id, "title": v.title} for v in publication.views]
         + [{"id": v["id"], "title": v["title"]} for v in _section_views(publication, lods)],
         "segments": [_segment_view(s) for s in publication.segments],
-        "evidence": evidence_panel(publication, ascii_url),
+        "evidence": evidence_panel(evidence, ascii_url),
         "annotations": [annotation_panel(a, ascii_url) for a in publication.annotations],
         "categories": list(dict.fromkeys(a.category for a in publication.annotations if a.category)),
         "lods": [{"name": lod.name, "label": _lod_label(lod), "faces_text": f"{lod.mesh.n_faces:,}"}
                  for lod in lods],
-        "config_json": script_json(page_config(publication, lods, payloads)),
+        "config_json": script_json(page_config(publication, lods, payloads, evidence)),
         "payloads": [{"name": p.name, "encoding": p.encoding, "text": blocks.add(p.data)} for p in payloads]
         if single else [],
         "script_files": [] if single else scripts,
