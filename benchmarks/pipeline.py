@@ -10,6 +10,10 @@ is that scan's):
 - ``bare``: the same steps as a plain pymeshlab script (load, normals, Poisson, colour transfer,
   decimation of the full mesh to each level, Hausdorff, save PLY), for a second baseline.
 
+``--large N`` adds a generated column of N points built with ``publisher init``'s defaults; its peak memory
+is that of the build's processes together (the long filters run in child processes, whose wall time
+counts as library time), and above 5M points the plain script is not run.
+
 Usage: python benchmarks/pipeline.py [--scans column,church,...] [--large N_POINTS] [--threads T]
 """
 
@@ -69,6 +73,14 @@ class CallClock:
         import pymeshlab
         import xatlas
 
+        import publisher.child
+
+        # the long filters of a large build run in child processes: the call's whole wall time counts
+        self.wrap(publisher.child, "run_in_child")
+        for module in ("publisher.stages.reconstruct", "publisher.stages.lods", "publisher.stages.bake"):
+            mod = __import__(module, fromlist=["run_in_child"])
+            mod.run_in_child = publisher.child.run_in_child
+
         skip = {"set_verbosity", "current_mesh", "mesh", "add_mesh", "number_meshes", "mesh_number",
                 "set_current_mesh", "current_mesh_id"}
         for name in dir(pymeshlab.MeshSet):
@@ -79,11 +91,18 @@ class CallClock:
 
 
 def project_for(name: str, folder: Path, points: int | None, threads: int) -> Path:
+    """The sample's own project file for the column; ``publisher init``'s defaults for a generated
+    column of ``points`` (``--large``) and for the shared scans."""
     from publisher.cli import run
     from publisher.demo import prepare_sample
 
+    if name == "column" and not points:
+        return prepare_sample(folder, 240_000)
     if name == "column":
-        return prepare_sample(folder, points or 240_000)
+        sample = prepare_sample(folder / "sample", points)
+        project = folder / "publisher.toml"
+        run(["init", str(sample.parent / "column.ply"), "-o", str(project), "--quiet"])
+        return project
     relative, as_cloud = SCANS[name]
     project = folder / "publisher.toml"
     run(["init", str(DATA / relative), "-o", str(project), "--quiet"])
@@ -119,14 +138,51 @@ def child(name: str, points: int | None, threads: int) -> dict:
         project = project.model_copy(update={"reconstruct": project.reconstruct.model_copy(
             update={"threads": threads})})
         display = ClockedDisplay()
+        sampler = TreeMemory()
         start = time.perf_counter()
-        result = build(project, tmp / "out", display)
+        with sampler:
+            result = build(project, tmp / "out", display)
         total = time.perf_counter() - start
-        bare = bare_script(project, tmp / "bare", threads)
-    return {"name": name, "total": total, "peak_rss": peak_rss_bytes(),
+        bare = {} if points and points > BARE_POINTS else bare_script(project, tmp / "bare", threads)
+    return {"name": name, "total": total, "peak_rss": max(peak_rss_bytes(), sampler.peak),
             "stages": [{"name": t.name, "seconds": t.seconds, "calls": display.calls.get(t.name, 0.0),
                         "peak_rss": t.peak_rss} for t in display.timings],
             "faces": result.levels[0].faces, "points": result.input_points, "bare": bare}
+
+
+BARE_POINTS = 5_000_000
+"""Above this many points the plain pymeshlab script is not run (at 20M it needs more memory than the
+build it is compared with; its floor is then the time inside the build's own library calls)."""
+
+
+class TreeMemory:
+    """The peak resident memory of this process and its child processes together, sampled every 0.2 s."""
+
+    def __init__(self) -> None:
+        self.peak = 0
+        self._stop = False
+
+    def _run(self) -> None:
+        import psutil
+
+        me = psutil.Process()
+        while not self._stop:
+            try:
+                self.peak = max(self.peak, sum(p.memory_info().rss for p in [me, *me.children(recursive=True)]))
+            except psutil.Error:
+                pass
+            time.sleep(0.2)
+
+    def __enter__(self):
+        import threading
+
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop = True
+        self._thread.join()
 
 
 def bare_script(project, folder: Path, threads: int) -> dict:
