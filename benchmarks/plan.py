@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/plan.py --check 5000000        # plan vs measured for a 5M-point column
     .venv/bin/python benchmarks/plan.py --check 20000000 --laz # the same cloud written as LAZ
     .venv/bin/python benchmarks/plan.py --fit                  # fit the saved runs again
+    .venv/bin/python benchmarks/plan.py --stop 20000000        # SIGTERM 30 s into Poisson: time to exit
 
 Every measurement is saved in benchmarks/plan-runs/ (the calibration's evidence, committed) and the fit
 uses all of them, so runs made at different times (a 20M cloud takes most of an hour) add up.
@@ -161,6 +162,35 @@ def measure(points: int, drop: int, folder: Path, runs: Path, laz: bool = False)
     return saved
 
 
+def stop_during_poisson(points: int, folder: Path, after: float = 30.0) -> None:
+    """SIGTERM ``after`` seconds into the reconstruction of a column of ``points``: time to exit, exit
+    code, and what is left (the output folder and any staging folder beside it must be absent)."""
+    import signal
+
+    project, _ = prepared(folder / "stop", points)
+    out = folder / "stop" / "out"
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    child = subprocess.Popen([sys.executable, "-m", "publisher", "build", str(project), "-o", str(out), "--json"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    for line in child.stderr:
+        if '"start"' in line and '"reconstruct"' in line:
+            break
+    time.sleep(after)
+    import psutil
+
+    children = psutil.Process(child.pid).children(recursive=True)
+    inside = [p.cmdline()[-2:] for p in children]
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGTERM)
+    child.wait()
+    took = time.perf_counter() - sent
+    left = sorted(p.name for p in out.parent.iterdir() if p.name.startswith(out.name))
+    strays = [p.pid for p in children if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+    print(f"\n## SIGTERM {after:.0f} s into the reconstruction of {points:,} points (child: {inside})")
+    print(f"exit code {child.returncode} after {took:.1f} s; left beside the output: {left or 'nothing'}; "
+          f"child processes still running: {strays or 'none'}")
+
+
 def fit(runs_folder: Path) -> None:
     """Fit every stage of the saved runs and write publisher/calibration.json."""
     import numpy as np
@@ -238,6 +268,7 @@ def main() -> None:
     parser.add_argument("--runs", type=Path, default=REPO / "benchmarks" / "plan-runs",
                         help="where measurements are saved and fitted from (default benchmarks/plan-runs)")
     parser.add_argument("--fit", action="store_true", help="only fit the saved runs")
+    parser.add_argument("--stop", type=int, default=0, help="SIGTERM during Poisson on a column of N points")
     parser.add_argument("--keep", help="work in this folder (kept) instead of a temporary one")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(dir=args.keep) as tmp:
@@ -246,6 +277,8 @@ def main() -> None:
             sizes = [int(v) for v in args.sizes.split(",")]
             for points, drop in [(n, 0) for n in sizes] + [(sizes[-1], 2)]:
                 measure(points, drop, folder, args.runs)
+        if args.stop:
+            stop_during_poisson(args.stop, folder)
         if args.check:
             run = measure(args.check, 0, folder, args.runs, args.laz)
             run["workload"] = __import__("publisher.plan", fromlist=["Workload"]).Workload(**run["workload"])
