@@ -45,7 +45,7 @@ verapdf: $(VERAPDF)
 
 ## The tests: set up everything they need, then the linter and every test (the README's and CI's command).
 test: system-deps setup verapdf lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q --durations=30
 
 ## For developers, between commits: the linter and the tests not marked slow (no whole build, no
 ## subprocess), in a few minutes.
