@@ -1,14 +1,15 @@
 """The points an octree depth can use: a spatially even subsample of a cloud for screened Poisson.
 
 Poisson's octree has cells of ``POISSON_SCALE * extent / 2**depth`` at its finest level; more points than
-a few per such cell add time and memory (the solver holds every point) but no detail the surface can
-show. The subsample keeps one point per cell of a grid :data:`CELLS_PER_LEAF` times finer than the leaf
-cells (the first point of the file in each grid cell, so it is the same in every run): a surface
-crossing a leaf cell keeps about ``CELLS_PER_LEAF**2`` (9) of its points there, well above the
-``samples_per_node`` the octree adapts to. Where the cloud is sparser than the grid, every point is kept.
+one or two per such cell add time and memory (the solver holds every point) but no detail the surface
+can show. The subsample keeps one point per cell of a grid of the leaf cells' size (:data:`CELLS_PER_LEAF`
+per leaf edge; the first point of the file in each grid cell, so it is the same in every run); where
+the cloud is sparser than that, every point is kept.
 
-Everything after Poisson (the refinement onto the cloud, the trim, colour and the coverage figure) uses
-the full cloud through one spatial index.
+The noise the dropped points would have averaged out is taken out after Poisson: the refinement onto the
+cloud fits every point (:mod:`.refine`), and the trim, colour and the coverage figure use the full cloud
+through one spatial index. On the sample column at the density's depth, Poisson on 60 % of the points
+gives the same faces and the same distance to the noise-free surface (benchmarks/RESULTS.md).
 """
 
 from __future__ import annotations
@@ -24,8 +25,8 @@ POISSON_SCALE = 1.1
 """MeshLab's screened Poisson builds its cube this many times the bounding box's largest side (the
 filter's ``scale`` default)."""
 
-CELLS_PER_LEAF = 3
-"""Subsample grid cells along a finest octree cell's edge."""
+CELLS_PER_LEAF = 1
+"""Subsample grid cells along a finest octree cell's edge (1: one point per leaf-sized cell)."""
 
 CHUNK = 4_000_000
 """Points turned into grid keys at once (bounds the temporary float arrays)."""
@@ -85,6 +86,5 @@ def poisson_sample(points: np.ndarray, depth: int) -> PoissonSample:
     if len(keep) >= 0.95 * n:
         return PoissonSample(None, cell, f"every point: the cloud is no denser than depth {depth} can use "
                                          f"(one point per {cell:.3g} cell would keep {len(keep):,} of {n:,})")
-    return PoissonSample(keep, cell, f"{len(keep):,} of {n:,} points, one per {cell:.3g} cell "
-                                     f"({CELLS_PER_LEAF}x finer than depth {depth}'s leaves): the points "
-                                     "that depth can use")
+    return PoissonSample(keep, cell, f"{len(keep):,} of {n:,} points, one per {cell:.3g} cell (depth "
+                                     f"{depth}'s finest cells): the points that depth can use")

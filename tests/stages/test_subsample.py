@@ -67,18 +67,23 @@ def test_reconstruction_from_the_subsample_uses_the_full_cloud_after_poisson(sma
     assert np.array_equal(surface.colors, cloud.colors[nearest])
 
 
-def test_the_subsampled_surface_is_the_whole_clouds_within_the_noise(small_column_cloud):
-    """Poisson on the subsample and on every point give surfaces closer to each other than the
-    cloud's spacing (the subsample drops only what the depth cannot use)."""
-    cloud = small_column_cloud
-    settings = Reconstruction(depth=6, threads=1, refine_neighbours=0)
-    sub, sub_report = reconstruct(cloud, settings)
-    assert sub_report.poisson_points < cloud.n_vertices
-    from publisher.stages.reconstruct import oriented_surface
+def test_the_subsampled_surface_is_the_whole_clouds_within_the_noise(small_column_cloud, monkeypatch):
+    """Poisson on the subsample and on every point, each refined onto the whole cloud, give surfaces
+    closer to each other than the cloud's noise (1.5 mm; the criterion of tiled against whole)."""
+    import publisher.stages.reconstruct as reconstruct_module
+    from publisher.stages.subsample import PoissonSample
 
-    _, _, whole = oriented_surface(cloud, settings, 6)
-    d, _ = cKDTree(whole.vertices).query(sub.vertices)
-    assert float(np.mean(d)) < leaf_size(float(np.ptp(cloud.vertices, axis=0).max()), 6) / 4
+    cloud = small_column_cloud
+    settings = Reconstruction(depth=7, threads=1)
+    sub, sub_report = reconstruct(cloud, settings)
+    assert sub_report.poisson_points < 0.9 * cloud.n_vertices
+    monkeypatch.setattr(reconstruct_module, "poisson_sample", lambda points, depth: PoissonSample(None, 0.0, "all"))
+    whole, whole_report = reconstruct(cloud, settings)
+    assert whole_report.poisson_points == cloud.n_vertices
+    from publisher.stages.qa import deviation
+
+    apart = deviation(sub, whole)  # MeshLab's point-to-surface distance, on area-uniform samples
+    assert apart.mean < 0.0015
 
 
 def test_a_mesh_of_kept_normals_passes_its_normals_to_the_subsample():
