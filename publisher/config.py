@@ -937,8 +937,9 @@ class DrawingSettings(_Section):
 
 
 REPORT_PARTS = ("chapters", "model", "segments", "annotations", "views", "tours", "drawings", "deviation",
-                "provenance", "rights", "help")
-"""The parts of the report, in their default order; "chapters" are the office's own."""
+                "provenance", "paradata", "rights", "help")
+"""The parts of the report, in their default order; "chapters" are the office's own; "paradata" (the
+processing-and-evidence page) is written only while ``[paradata] enabled``."""
 
 
 class ChapterSpec(_Section):
@@ -957,7 +958,7 @@ class ReportSettings(_Section):
     """Markdown chapters (CommonMark with tables and footnotes), in order: paths relative to the project
     file, or tables {path, language}; default none. ``![caption](view:<id>)`` makes a figure of a view."""
     parts: tuple[Literal["chapters", "model", "segments", "annotations", "views", "tours", "drawings",
-                         "deviation", "provenance", "rights", "help"], ...] = REPORT_PARTS
+                         "deviation", "provenance", "paradata", "rights", "help"], ...] = REPORT_PARTS
     """Which parts the PDF and the page's report show, in this order, after the cover; default all, the
     chapters first. A part left out is not written ("model", the 3D view, is always kept)."""
     figure_width: float = Field(150.0, ge=30, le=400)

@@ -14,7 +14,8 @@ __all__ = ["HEADINGS", "LANGUAGES", "headings", "primary_language"]
 
 _KEYS = ("chapters", "model", "segments", "annotations", "views", "tours", "drawings", "deviation", "provenance",
          "rights", "help", "report", "contents", "figure", "annotation", "tour", "step", "previous", "next",
-         "open_view", "footnotes", "figure_ref", "close", "back", "end_tour", "start")
+         "open_view", "footnotes", "figure_ref", "close", "back", "end_tour", "start", "paradata", "acquisition",
+         "steps", "deviation_figures", "evidence", "decisions", "software", "settings", "result")
 
 HEADINGS: Mapping[str, Mapping[str, str]] = {
     "en": {"chapters": "Report", "model": "The 3D model", "segments": "Segments", "annotations": "Annotations",
@@ -24,7 +25,10 @@ HEADINGS: Mapping[str, Mapping[str, str]] = {
            "contents": "Contents", "figure": "Figure", "annotation": "annotation", "tour": "Tour", "step": "Step",
            "previous": "Previous", "next": "Next", "open_view": "Show this view in the 3D model",
            "footnotes": "Notes", "figure_ref": "figure", "close": "Close", "back": "Back to the text",
-           "end_tour": "End the tour", "start": "Start"},
+           "end_tour": "End the tour", "start": "Start",
+           "paradata": "Processing and evidence", "acquisition": "Acquisition", "steps": "Processing steps",
+           "deviation_figures": "Deviation", "evidence": "Evidence per segment", "decisions": "Who decided what",
+           "software": "Software", "settings": "Settings", "result": "Result"},
     "fr": {"chapters": "Rapport", "model": "Le modèle 3D", "segments": "Parties", "annotations": "Annotations",
            "views": "Vues", "tours": "Visites guidées", "drawings": "Coupes et élévations",
            "deviation": "Niveaux de détail et écarts", "provenance": "Acquisition et traitement",
@@ -33,7 +37,11 @@ HEADINGS: Mapping[str, Mapping[str, str]] = {
            "step": "Étape", "previous": "Précédent", "next": "Suivant",
            "open_view": "Afficher cette vue dans le modèle 3D", "footnotes": "Notes",
            "figure_ref": "figure", "close": "Fermer", "back": "Retour au texte", "end_tour": "Terminer la visite",
-           "start": "Commencer"},
+           "start": "Commencer",
+           "paradata": "Traitement et sources", "acquisition": "Acquisition", "steps": "Étapes du traitement",
+           "deviation_figures": "Écarts", "evidence": "Sources de chaque partie",
+           "decisions": "Qui a décidé quoi", "software": "Logiciel", "settings": "Paramètres",
+           "result": "Résultat"},
     "it": {"chapters": "Relazione", "model": "Il modello 3D", "segments": "Parti", "annotations": "Annotazioni",
            "views": "Viste", "tours": "Percorsi guidati", "drawings": "Sezioni e prospetti",
            "deviation": "Livelli di dettaglio e scostamenti", "provenance": "Acquisizione ed elaborazione",
@@ -42,7 +50,11 @@ HEADINGS: Mapping[str, Mapping[str, str]] = {
            "step": "Tappa", "previous": "Precedente", "next": "Successivo",
            "open_view": "Mostra questa vista nel modello 3D", "footnotes": "Note",
            "figure_ref": "figura", "close": "Chiudi", "back": "Torna al testo", "end_tour": "Termina il percorso",
-           "start": "Inizia"},
+           "start": "Inizia",
+           "paradata": "Elaborazione e fonti", "acquisition": "Acquisizione", "steps": "Fasi dell'elaborazione",
+           "deviation_figures": "Scostamenti", "evidence": "Fonti di ogni parte",
+           "decisions": "Chi ha deciso cosa", "software": "Software", "settings": "Impostazioni",
+           "result": "Risultato"},
     "de": {"chapters": "Bericht", "model": "Das 3D-Modell", "segments": "Bauteile", "annotations": "Anmerkungen",
            "views": "Ansichten", "tours": "Rundgänge", "drawings": "Schnitte und Ansichten",
            "deviation": "Detailstufen und Abweichungen", "provenance": "Erfassung und Verarbeitung",
@@ -51,7 +63,11 @@ HEADINGS: Mapping[str, Mapping[str, str]] = {
            "step": "Schritt", "previous": "Zurück", "next": "Weiter",
            "open_view": "Diese Ansicht im 3D-Modell zeigen", "footnotes": "Anmerkungen",
            "figure_ref": "Abbildung", "close": "Schließen", "back": "Zurück zum Text", "end_tour": "Rundgang beenden",
-           "start": "Starten"},
+           "start": "Starten",
+           "paradata": "Verarbeitung und Befund", "acquisition": "Erfassung", "steps": "Verarbeitungsschritte",
+           "deviation_figures": "Abweichungen", "evidence": "Befund je Bauteil",
+           "decisions": "Wer was entschieden hat", "software": "Software", "settings": "Einstellungen",
+           "result": "Ergebnis"},
     "es": {"chapters": "Informe", "model": "El modelo 3D", "segments": "Partes", "annotations": "Anotaciones",
            "views": "Vistas", "tours": "Recorridos guiados", "drawings": "Secciones y alzados",
            "deviation": "Niveles de detalle y desviación", "provenance": "Adquisición y procesamiento",
@@ -60,7 +76,11 @@ HEADINGS: Mapping[str, Mapping[str, str]] = {
            "step": "Paso", "previous": "Anterior", "next": "Siguiente",
            "open_view": "Mostrar esta vista en el modelo 3D", "footnotes": "Notas",
            "figure_ref": "figura", "close": "Cerrar", "back": "Volver al texto", "end_tour": "Terminar el recorrido",
-           "start": "Empezar"},
+           "start": "Empezar",
+           "paradata": "Procesamiento y evidencias", "acquisition": "Adquisición",
+           "steps": "Pasos del procesamiento", "deviation_figures": "Desviación",
+           "evidence": "Evidencia de cada parte", "decisions": "Quién decidió qué", "software": "Software",
+           "settings": "Parámetros", "result": "Resultado"},
 }
 """Primary language -> key -> words. Every language has every key of :data:`_KEYS`."""
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ...chapters import Chapter, chapter_figures
 from ...config import REPORT_PARTS, PdfSettings
@@ -24,6 +25,9 @@ from ...report import unit_name
 from .house import PdfStyle, figure_area, pdf_style
 from .model3d import Model3D
 from .views3d import ALL_VIEW, SECTION_VIEW, ViewSpec, pdf_view_name, tour_view_name
+
+if TYPE_CHECKING:
+    from .paradata_page import ParadataPage
 
 __all__ = ["Fact", "SegmentRow", "AnnotationRow", "ViewRow", "DrawingRow", "Table", "FigureImage", "TourStepRow",
            "TourRow", "Document", "make_document", "drawing_rows", "drawing_fit", "figure_images", "tour_rows",
@@ -233,6 +237,9 @@ class Document:
     """What the model's page says under the model."""
     style: PdfStyle = PdfStyle()
     """The office's house style ([style]): page size, accent, logo, running text, fonts."""
+    paradata: ParadataPage | None = None
+    """The "Processing and evidence" page (from the paradata document), or None when ``[paradata]`` is
+    disabled or the part is left out."""
 
     @property
     def view_names(self) -> tuple[str, ...]:
@@ -256,7 +263,8 @@ class Document:
         """(part, starts a new page) of every part that has something to show, in order; "model"
         always. A part starts a new page unless it flows on after the one before (:data:`FLOWS_ON`)."""
         has = {"chapters": bool(self.chapters), "annotations": bool(self.annotations),
-               "views": bool(self.named_views), "tours": bool(self.tours), "drawings": bool(self.drawings)}
+               "views": bool(self.named_views), "tours": bool(self.tours), "drawings": bool(self.drawings),
+               "paradata": self.paradata is not None}
         shown = [p for p in self.parts if has.get(p, True)]
         return tuple((p, i == 0 or (shown[i - 1], p) not in FLOWS_ON) for i, p in enumerate(shown))
 
@@ -590,4 +598,14 @@ def make_document(publication: Publication, model: Model3D, views: tuple[ViewSpe
         named_views=_view_rows(publication), poster_legend=poster_legend, chapters=tuple(publication.chapters),
         figures=figure_images(publication), tours=tour_rows(publication, views),
         parts=parts, language=o.language, labels=labels, cover_note=cover_note, model_caption=model_caption,
-        style=pdf_style(publication.project))
+        style=pdf_style(publication.project), paradata=_paradata(publication, parts, labels))
+
+
+def _paradata(publication: Publication, parts: tuple[str, ...], labels: Mapping[str, str]):
+    """The processing-and-evidence page, from the same document as records/paradata.json."""
+    if not publication.project.paradata.enabled or "paradata" not in parts:
+        return None
+    from ...records.paradata import paradata
+    from .paradata_page import paradata_page
+
+    return paradata_page(paradata(publication), labels["deviation"] if "deviation" in parts else None)

@@ -319,6 +319,7 @@ def render_latex(doc: Document, program: str) -> tuple[dict[str, str], list[str]
                        reduced=not drawing_fit(row, style.drawing_area)[2]) for i, row in enumerate(doc.drawings)],
 
         deviation_columns=Tex("".join(doc.deviation.align)), fallback_note=fallback,
+        columns=lambda table: _safe("".join(table.align), "column alignment"),
         paper=Tex(_PAPER[style.page_size]), house=_house(style, own_fonts))
     files = {"views.vws": env.get_template("views.vws").render(doc=doc, views=views),
              TEMPLATE: render(env, TEMPLATE, context)}
@@ -339,6 +340,8 @@ def _all_text(doc: Document):
         parts += a.photo_lines
     for v in doc.named_views:
         parts += [v.title, v.shows]
+    if doc.paradata is not None:
+        parts += _paradata_text(doc.paradata)
     for chapter in doc.chapters:
         parts += [chapter.title, *(s.text for spans in _chapter_spans(chapter) for s in spans)]
     for tour in doc.tours:
@@ -349,6 +352,19 @@ def _all_text(doc: Document):
                 for runs in block.items if isinstance(block, ListBlock) else (block.runs,):
                     parts += [run.text for run in runs]
     return "".join(parts)
+
+
+def _paradata_text(page) -> list[str]:
+    """Every string of the processing-and-evidence page."""
+    out = [text for f in page.acquisition for text in (f.label, f.value)]
+    for step in page.steps:
+        out += [step.step, step.software, *(t for f in (*step.settings, *step.result) for t in (f.label, f.value))]
+    for table in (page.deviation, page.decisions):
+        out += [*table.headers, *(c for row in table.rows for c in row), table.note]
+    for row in page.evidence:
+        out += [row.name, row.kind, row.basis, row.share, row.decided, *row.unlinked,
+                *(link.label for link in row.sources)]
+    return out
 
 
 def _chapter_spans(chapter: ch.Chapter):

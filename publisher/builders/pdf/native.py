@@ -289,7 +289,8 @@ class _Writer:
         parts = {"chapters": self.chapter_pages, "model": self.model_page, "segments": self.segments_part,
                  "annotations": self.annotations_part, "views": self.views_part, "tours": self.tours_part,
                  "drawings": self.drawing_pages, "deviation": self.deviation_part,
-                 "provenance": self.provenance_part, "rights": self.rights_part, "help": self.help_part}
+                 "provenance": self.provenance_part, "paradata": self.paradata_part, "rights": self.rights_part,
+                 "help": self.help_part}
         for i, (part, new_page) in enumerate(self.doc.written_parts()):
             if new_page and i:
                 s.append(PageBreak())
@@ -377,6 +378,75 @@ class _Writer:
         if d.acquisition:
             s += [self.p("Acquisition", self.small_bold), self.facts(d.acquisition), Spacer(1, 3 * mm)]
         return s + [self.p("Processing", self.small_bold), self.facts(d.processing)]
+
+    def paradata_part(self) -> list:
+        """The processing-and-evidence page: acquisition, each step (software, settings, result), the
+        short deviation table, each segment's evidence (its kind as a word) and who decided what."""
+        d, labels = self.doc.paradata, self.doc.labels
+        sub = ParagraphStyle("sub", parent=self.h3, spaceBefore=6, keepWithNext=1)
+        s: list = [self.heading("paradata"), self.p(labels["acquisition"], sub)]
+        s.append(self.facts(d.acquisition) if d.acquisition
+                 else self.p("Not recorded (object.acquisition gives nothing).", self.small))
+        s.append(self.p(labels["steps"], sub))
+        step_style = ParagraphStyle("step", parent=self.small_bold, spaceBefore=4, spaceAfter=1, keepWithNext=1)
+        for step in d.steps:
+            s += [self.p(f"{labels['step']} {step.number}: {step.step}", step_style), self.step_table(step)]
+        s.append(self.p(labels["deviation_figures"], sub))
+        if d.deviation.rows:
+            s += [self.small_table(d.deviation, [18, 18, 22, 24, 24, 24, 22]), Spacer(1, 1 * mm)]
+        s.append(self.p(d.deviation.note, self.small))
+        s += [self.p(labels["evidence"], sub), self.evidence_table()]
+        s += [self.p(labels["decisions"], sub), self.small_table(d.decisions, [96, 56, 20])]
+        return s
+
+    def step_table(self, step) -> LongTable:
+        """A step's software, then its settings and its result, one key per row (the group's name on its
+        first row)."""
+        labels = self.doc.labels
+        rows = [[Paragraph(self.t(labels["software"]), self.small_bold), Paragraph(self.t(step.software), self.small),
+                 ""]]
+        for key, facts in (("settings", step.settings), ("result", step.result)):
+            for i, fact in enumerate(facts):
+                rows.append([Paragraph(self.t(labels[key]), self.small_bold) if i == 0 else "",
+                             Paragraph(self.t(fact.label), self.small), Paragraph(self.t(fact.value), self.small)])
+        table = LongTable(rows, colWidths=[22 * mm, 40 * mm, 110 * mm], repeatRows=0, splitInRow=1)
+        table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"), ("SPAN", (1, 0), (2, 0)),
+                                         ("LINEBELOW", (0, -1), (-1, -1), 0.3, colors.lightgrey),
+                                         ("LEFTPADDING", (0, 0), (-1, -1), 2), ("TOPPADDING", (0, 0), (-1, -1), 1),
+                                         ("BOTTOMPADDING", (0, 0), (-1, -1), 1)]))
+        return table
+
+    def small_table(self, t, widths_mm: list[float]) -> LongTable:
+        """A :class:`.document.Table` in small type, its header repeated on each page."""
+        right = ParagraphStyle("smallr", parent=self.small, alignment=2)
+        rows = [[Paragraph(self.t(h), self.small_bold) for h in t.headers]]
+        rows += [[Paragraph(self.t(c), right if a == "r" else self.small) for c, a in zip(r, t.align)] for r in t.rows]
+        table = LongTable(rows, colWidths=[w * mm for w in widths_mm], repeatRows=1, splitInRow=1, hAlign="LEFT")
+        table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"),
+                                         ("LINEBELOW", (0, 0), (-1, 0), 0.5, self.rule),
+                                         ("LEFTPADDING", (0, 0), (-1, -1), 2), ("RIGHTPADDING", (0, 0), (-1, -1), 2)]))
+        return table
+
+    def evidence_table(self) -> LongTable:
+        """Segment, evidence kind (the word, never a colour alone), basis, sources (links), share of the
+        area, who decided and when."""
+        head = [Paragraph(self.t(h), self.small_bold)
+                for h in ("Segment", "Evidence", "Basis", "Sources", "Share of area", "Decided by")]
+        right = ParagraphStyle("smallr", parent=self.small, alignment=2)
+        rows = [head]
+        for r in self.doc.paradata.evidence:
+            sources = [self.a(link.href, link.label) for link in r.sources]
+            sources += [Paragraph(self.t(label), self.small) for label in r.unlinked]
+            rows.append([Paragraph(self.t(r.name), self.small), Paragraph(f"<b>{self.t(r.kind)}</b>", self.small),
+                         Paragraph(self.t(r.basis), self.small), sources or "", Paragraph(self.t(r.share), right),
+                         Paragraph(self.t(r.decided), self.small)])
+        table = LongTable(rows, colWidths=[26 * mm, 22 * mm, 52 * mm, 30 * mm, 14 * mm, 28 * mm], repeatRows=1,
+                          splitInRow=1)
+        table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"),
+                                         ("LINEBELOW", (0, 0), (-1, 0), 0.5, self.rule),
+                                         ("LINEBELOW", (0, 1), (-1, -1), 0.3, colors.lightgrey),
+                                         ("LEFTPADDING", (0, 0), (-1, -1), 2), ("RIGHTPADDING", (0, 0), (-1, -1), 2)]))
+        return table
 
     def rights_part(self) -> list:
         return [self.heading("rights")] + [self.p(t) for t in self.doc.rights]
