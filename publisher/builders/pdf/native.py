@@ -409,7 +409,7 @@ class _Writer:
             for i, fact in enumerate(facts):
                 rows.append([Paragraph(self.t(labels[key]), self.small_bold) if i == 0 else "",
                              Paragraph(self.t(fact.label), self.small), Paragraph(self.t(fact.value), self.small)])
-        table = LongTable(rows, colWidths=[22 * mm, 40 * mm, 110 * mm], repeatRows=0, splitInRow=1)
+        table = LongTable(rows, colWidths=[26 * mm, 38 * mm, 108 * mm], repeatRows=0, splitInRow=1)
         table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"), ("SPAN", (1, 0), (2, 0)),
                                          ("LINEBELOW", (0, -1), (-1, -1), 0.3, colors.lightgrey),
                                          ("LEFTPADDING", (0, 0), (-1, -1), 2), ("TOPPADDING", (0, 0), (-1, -1), 1),

@@ -31,7 +31,8 @@ RECORD = "records/paradata.json"
 @dataclass(frozen=True)
 class StepRow:
     """A processing step: ``number`` from 1, ``step`` its name ("ingest", ...), ``software`` "name version"
-    joined, ``settings`` and ``result`` one Fact per top-level key (label the key, value formatted)."""
+    joined, ``settings`` and ``result`` one Fact per top-level key (label the key, value formatted), in
+    paradata.json's order (sorted keys)."""
 
     number: int
     step: str
@@ -101,7 +102,7 @@ def _inline(value) -> str:
         return value
     if isinstance(value, Mapping):
         return _summary([f"{key} {_inline(v)}" if _scalar(v) else f"{key} ({_inline(v)})"
-                         for key, v in value.items() if v is not None], ", ", "entries")
+                         for key, v in sorted(value.items()) if v is not None], ", ", "entries")
     if not value:
         return "none"
     if all(_scalar(v) for v in value):
@@ -112,12 +113,13 @@ def _inline(value) -> str:
 def value_text(value) -> str:
     """A JSON value as the page prints it: numbers as in paradata.json (integers with thousands
     separators, floats to 6 significant digits), true/false as yes/no, null as "none", lists and
-    mappings inline and summarised beyond :data:`LIST_SHOWN` entries, cut beyond :data:`MAX_VALUE`."""
+    mappings inline (keys sorted, as paradata.json has them) and summarised beyond :data:`LIST_SHOWN`
+    entries, cut beyond :data:`MAX_VALUE`."""
     return _cut(_inline(value))
 
 
 def _facts(mapping: Mapping) -> tuple[Fact, ...]:
-    return tuple(Fact(str(key), value_text(value)) for key, value in mapping.items())
+    return tuple(Fact(str(key), value_text(value)) for key, value in sorted(mapping.items()))
 
 
 def _software(software: Mapping[str, str]) -> str:
