@@ -320,8 +320,8 @@ def test_long_lists_and_mappings_are_summarised_and_long_values_cut():
     many = value_text([f"scan-{i}.ply" for i in range(LIST_SHOWN + 5)])
     assert many == f"{LIST_SHOWN + 5} items: scan-0.ply, scan-1.ply, scan-2.ply, \u2026 {LIST_SHOWN + 2} more in {RECORD}"
     moved = value_text({f"note-{i}": i / 1000 for i in range(200)})
-    assert moved.startswith("200 entries: note-0 0, note-1 0.001, note-2 0.002, \u2026 197 more in")
-    long = value_text("word " * 200)
+    assert moved.startswith("200 entries: note-0 0, note-1 0.001, note-10 0.01, \u2026 197 more in"), "sorted"
+    long = value_text("word " * (MAX_VALUE // 2))
     assert len(long) < MAX_VALUE + 80 and long.endswith(f"characters more in {RECORD})")
     assert value_text(LIST_SHOWN * ["x"]) == ", ".join(LIST_SHOWN * ["x"]), "a list of LIST_SHOWN shown whole"
 

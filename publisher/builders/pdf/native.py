@@ -409,7 +409,7 @@ class _Writer:
             for i, fact in enumerate(facts):
                 rows.append([Paragraph(self.t(labels[key]), self.small_bold) if i == 0 else "",
                              Paragraph(self.t(fact.label), self.small), Paragraph(self.t(fact.value), self.small)])
-        table = LongTable(rows, colWidths=[26 * mm, 38 * mm, 108 * mm], repeatRows=0, splitInRow=1)
+        table = LongTable(rows, colWidths=[24 * mm, 44 * mm, 104 * mm], repeatRows=0, splitInRow=1)
         table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"), ("SPAN", (1, 0), (2, 0)),
                                          ("LINEBELOW", (0, -1), (-1, -1), 0.3, colors.lightgrey),
                                          ("LEFTPADDING", (0, 0), (-1, -1), 2), ("TOPPADDING", (0, 0), (-1, -1), 1),
@@ -419,7 +419,8 @@ class _Writer:
     def small_table(self, t, widths_mm: list[float]) -> LongTable:
         """A :class:`.document.Table` in small type, its header repeated on each page."""
         right = ParagraphStyle("smallr", parent=self.small, alignment=2)
-        rows = [[Paragraph(self.t(h), self.small_bold) for h in t.headers]]
+        bold_right = ParagraphStyle("smallbr", parent=self.small_bold, alignment=2)
+        rows = [[Paragraph(self.t(h), bold_right if a == "r" else self.small_bold) for h, a in zip(t.headers, t.align)]]
         rows += [[Paragraph(self.t(c), right if a == "r" else self.small) for c, a in zip(r, t.align)] for r in t.rows]
         table = LongTable(rows, colWidths=[w * mm for w in widths_mm], repeatRows=1, splitInRow=1, hAlign="LEFT")
         table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"),
@@ -440,7 +441,7 @@ class _Writer:
             rows.append([Paragraph(self.t(r.name), self.small), Paragraph(f"<b>{self.t(r.kind)}</b>", self.small),
                          Paragraph(self.t(r.basis), self.small), sources or "", Paragraph(self.t(r.share), right),
                          Paragraph(self.t(r.decided), self.small)])
-        table = LongTable(rows, colWidths=[26 * mm, 22 * mm, 52 * mm, 30 * mm, 14 * mm, 28 * mm], repeatRows=1,
+        table = LongTable(rows, colWidths=[24 * mm, 22 * mm, 46 * mm, 28 * mm, 14 * mm, 38 * mm], repeatRows=1,
                           splitInRow=1)
         table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"),
                                          ("LINEBELOW", (0, 0), (-1, 0), 0.5, self.rule),

@@ -23,7 +23,7 @@ __all__ = ["StepRow", "EvidenceRow", "ParadataPage", "paradata_page", "value_tex
 LIST_SHOWN = 12
 """A list or mapping of more entries than this shows its first three and how many more (a step's
 settings are short mappings, shown whole; a result per annotation or per input file may be long)."""
-MAX_VALUE = 400
+MAX_VALUE = 1200
 """The longest value shown in full, in characters."""
 RECORD = "records/paradata.json"
 
