@@ -55,7 +55,8 @@ def evidence_publication(folder: Path, parts=None, enabled: bool = True, languag
     photo = _photo(folder)
     raw = {"units": "m", "up_axis": "z",
            "object": {"title": "Test column", "identifier": "test-column", "licence": "CC-BY-4.0",
-                      "institution": "Museo", "attribution": "Museo, CC BY 4.0", "creators": ["Ada Rossi"], "date": "2025", "language": language,
+                      "institution": "Museo", "attribution": "Museo, CC BY 4.0", "creators": ["Ada Rossi"],
+                      "date": "2025", "language": language,
                       "acquisition": {"method": "photogrammetry", "instrument": "Nikon D850", "operator": "S. Surveyor",
                                       "date": "2025-10", "notes": "212 images, GSD 0.4 mm"}},
            "inputs": [{"path": LONG_INPUT}],
@@ -318,7 +319,8 @@ def test_long_lists_and_mappings_are_summarised_and_long_values_cut():
         "method quadric, ratio 0.75; faces 1,200, method qem", "keys sorted as in paradata.json"
     assert value_text({"a": True, "b": {"c": 0.5}, "d": [], "e": None}) == "a yes, b (c 0.5), d none"
     many = value_text([f"scan-{i}.ply" for i in range(LIST_SHOWN + 5)])
-    assert many == f"{LIST_SHOWN + 5} items: scan-0.ply, scan-1.ply, scan-2.ply, \u2026 {LIST_SHOWN + 2} more in {RECORD}"
+    assert many == (f"{LIST_SHOWN + 5} items: scan-0.ply, scan-1.ply, scan-2.ply, \u2026 {LIST_SHOWN + 2} more in "
+                    f"{RECORD}")
     moved = value_text({f"note-{i}": i / 1000 for i in range(200)})
     assert moved.startswith("200 entries: note-0 0, note-1 0.001, note-10 0.01, \u2026 197 more in"), "sorted"
     long = value_text("word " * (MAX_VALUE // 2))

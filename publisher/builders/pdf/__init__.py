@@ -6,7 +6,8 @@ Steps: choose and encode the level with the annotations' markers (:mod:`.model3d
 the views (:mod:`.views3d`, cameras from :mod:`.camera`; the tours' steps that show their own segments
 get their own), the poster with the annotations' numbers (:mod:`.poster`), the document with the
 office's chapters, figures and tours in the order of ``[report] parts`` and the house style of
-``[style]`` (:mod:`.document`, :mod:`.house`), lay it out
+``[style]`` (:mod:`.document`, :mod:`.house`; the processing-and-evidence page read off the paradata
+document, :mod:`.paradata_page`), lay it out
 with the engine (:mod:`.latex` with :mod:`.latex_chapters` and :mod:`.babel`, or :mod:`.native` with
 :mod:`.native_chapters` and :mod:`.images`), then the views' titles and node states (latex), the links
 to 3D views, the languages, metadata and permissions (:mod:`.finish`).

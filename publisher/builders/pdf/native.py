@@ -409,7 +409,7 @@ class _Writer:
             for i, fact in enumerate(facts):
                 rows.append([Paragraph(self.t(labels[key]), self.small_bold) if i == 0 else "",
                              Paragraph(self.t(fact.label), self.small), Paragraph(self.t(fact.value), self.small)])
-        table = LongTable(rows, colWidths=[24 * mm, 44 * mm, 104 * mm], repeatRows=0, splitInRow=1)
+        table = LongTable(rows, colWidths=[28 * mm, 42 * mm, 102 * mm], repeatRows=0, splitInRow=1)
         table.setStyle(self.table_style([("VALIGN", (0, 0), (-1, -1), "TOP"), ("SPAN", (1, 0), (2, 0)),
                                          ("LINEBELOW", (0, -1), (-1, -1), 0.3, colors.lightgrey),
                                          ("LEFTPADDING", (0, 0), (-1, -1), 2), ("TOPPADDING", (0, 0), (-1, -1), 1),

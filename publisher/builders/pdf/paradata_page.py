@@ -159,7 +159,7 @@ def paradata_page(doc: Mapping, deviation_part: str | None = None) -> ParadataPa
                         for key, value in doc["acquisition"].items() if value not in ("", None))
     steps = tuple(StepRow(n, s["step"], _software(s["software"]), _facts(s["settings"]), _facts(s["result"]))
                   for n, s in enumerate(doc["processing"], 1))
-    decisions = Table(("What", "Who", "When"), tuple((d["what"], d["who"], d.get("date", "")) for d in doc["decisions"]),
-                      "lll")
+    decisions = Table(("What", "Who", "When"),
+                      tuple((d["what"], d["who"], d.get("date", "")) for d in doc["decisions"]), "lll")
     return ParadataPage(acquisition, steps, _deviation(doc["deviation"], deviation_part),
                         tuple(_evidence(e) for e in doc["evidence"]), decisions)
