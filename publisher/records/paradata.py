@@ -127,7 +127,9 @@ def _evidence(publication: Publication) -> list[dict]:
     return out
 
 
-def _decisions(publication: Publication) -> list[dict]:
+def _decisions(publication: Publication, evidence: list[dict]) -> list[dict]:
+    """Who decided what: the settings, the survey, an automatic depth, each segment's ``evidence`` entry,
+    each annotation, the budget's and the licence's choices."""
     project = publication.project
     author, tool = _author(publication), TOOL
     out = [{"what": "the settings of this build (the project file)", "who": author}]
@@ -136,7 +138,7 @@ def _decisions(publication: Publication) -> list[dict]:
                     "date": project.object.acquisition.date})
     if publication.reconstruction is not None and project.reconstruct.depth == "auto":
         out.append({"what": f"Poisson depth {publication.reconstruction.depth}", "who": f"{tool} (depth = \"auto\")"})
-    for entry in _evidence(publication):
+    for entry in evidence:
         out.append({"what": f"segment {entry['segment']} is {entry['kind']}",
                     "who": entry["decided_by"],
                     "date": entry["date"]})
@@ -155,6 +157,7 @@ def paradata(publication: Publication) -> dict:
     """The paradata document of ``publication`` as JSON values."""
     project = publication.project
     rows = [{k: v for k, v in asdict(row).items()} for row in publication.deviation]
+    evidence = _evidence(publication)  # once: it measures the full level's face areas
     return {
         "paradata_version": PARADATA_VERSION,
         "object": {"identifier": project.object.identifier, "title": project.object.title},
@@ -162,8 +165,8 @@ def paradata(publication: Publication) -> dict:
         "inputs": _inputs(publication),
         "processing": _steps(publication),
         "deviation": {"units": project.units, "diagonal": publication.lods[0].mesh.diagonal(), "levels": rows},
-        "evidence": _evidence(publication),
-        "decisions": _decisions(publication),
+        "evidence": evidence,
+        "decisions": _decisions(publication, evidence),
     }
 
 
