@@ -2,8 +2,10 @@
 
 By default each model's whole mesh is one CLOD base mesh continuation block, the faces through
 the standard's arithmetic coder (a numba kernel); ``encode(scene, progressive=u3d.Progressive(
-position_step=...))`` writes meshes without normals (colours and UVs allowed) as a base mesh plus vertex splits
-(CLOD progressive mesh continuation), far smaller. Depends on numpy and numba.
+position_step=...))`` writes meshes without normals (colours and UVs allowed) as vertex splits (CLOD
+progressive mesh continuations), far smaller. The blocks are laid out as the reference SDK's writer
+lays them out (priority updates, no base mesh, blocks of at most 4,096 updates) unless
+``layout="single"``. Depends on numpy and numba.
 
     >>> data = u3d.encode(scene)            # bytes of a .u3d file
     >>> data = u3d.encode(scene, progressive=u3d.Progressive(position_step=1e-4))

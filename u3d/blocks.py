@@ -24,6 +24,7 @@ from .records import (
     ModelNode,
     ModifierChain,
     Parent,
+    PriorityUpdate,
     Profile,
     ProgressiveMesh,
     Record,
@@ -104,6 +105,15 @@ def _r_header(r: PlainReader, meta, ctx) -> FileHeader:
     decl, size, enc = r.u32("declaration size"), r.u64("file size"), r.u32("character encoding")
     units = r.f64("units scaling factor") if profile & Profile.DEFINED_UNITS else None
     return FileHeader(major, minor, profile, decl, size, enc, units, meta)
+
+
+def _w_priority(rec: PriorityUpdate, w: PlainWriter) -> None:
+    # priority update: U32 new priority.
+    w.u32(rec.priority)
+
+
+def _r_priority(r: PlainReader, meta, ctx) -> PriorityUpdate:
+    return PriorityUpdate(r.u32("priority"), meta)
 
 
 def _w_parents(parents: tuple[Parent, ...], w: PlainWriter) -> None:
@@ -321,6 +331,7 @@ def _r_texture_continuation(r: PlainReader, meta, ctx) -> TextureContinuation:
 
 _WRITERS = {
     FileHeader: (BlockType.FILE_HEADER, _w_header),
+    PriorityUpdate: (BlockType.PRIORITY_UPDATE, _w_priority),
     GroupNode: (BlockType.GROUP_NODE, _w_group),
     ModelNode: (BlockType.MODEL_NODE, _w_model),
     ShadingModifier: (BlockType.SHADING_MODIFIER, _w_shading_modifier),
@@ -335,6 +346,7 @@ _WRITERS = {
 
 _READERS = {
     BlockType.FILE_HEADER: _r_header,
+    BlockType.PRIORITY_UPDATE: _r_priority,
     BlockType.GROUP_NODE: _r_group,
     BlockType.MODEL_NODE: _r_model,
     BlockType.SHADING_MODIFIER: _r_shading_modifier,

@@ -6,8 +6,15 @@ Layout choices made here, all within the standard:
   scan with few distinct colours then codes each colour index in a small static context);
 - per-corner UVs are de-duplicated (and sorted) into the texture coordinate array;
 - with a :class:`u3d.progressive.Progressive` option, a mesh without normals (with or without
-  per-vertex colours and per-corner UVs) is written as a small base mesh plus one progressive continuation
-  (clause 9.6.1.3); any other mesh as a base mesh.
+  per-vertex colours and per-corner UVs) is written progressively (clause 9.6.1.3); any other
+  mesh as a base mesh;
+- the block layout (:data:`LAYOUTS`): "sdk", what the reference SDK's writer makes: a priority
+  update (priority 0) before the declarations, progressive meshes without a base mesh (minimum
+  resolution 0) in blocks of at most 4,096 resolution updates, and the continuation blocks in
+  priority groups, each after its priority update: group j (priority 256 j) holds the j-th
+  continuation block of every mesh, in model order, and the first group the texture images
+  after them; "single": a base mesh of one root per connected component, all updates in one
+  block, the continuations mesh after mesh, then the textures, and no priority updates.
 """
 
 from __future__ import annotations
@@ -32,6 +39,7 @@ from .records import (
     ModelNode,
     ModifierChain,
     Parent,
+    PriorityUpdate,
     ProgressiveMesh,
     Record,
     ShaderAttr,
@@ -45,7 +53,11 @@ from .records import (
 from .scene import Model, Scene, Shader
 from .validate import node_order
 
-__all__ = ["declarations_and_continuations", "mesh_records", "progressive_mesh_records", "writes_progressively"]
+__all__ = ["declarations_and_continuations", "mesh_records", "progressive_mesh_records", "writes_progressively",
+           "LAYOUTS", "PRIORITY_STEP"]
+
+LAYOUTS = ("sdk", "single")
+PRIORITY_STEP = 256  # the reference SDK's priority increment from one continuation block of a mesh to the next
 
 SHADING_ALL = 0xF  # shading modifier attributes: meshes, lines, points, glyphs
 ALPHA_TEST_ALWAYS = 0x617
@@ -118,19 +130,22 @@ def writes_progressively(model: Model) -> bool:
     return m.normals is None and m.n_positions > 0
 
 
-def progressive_mesh_records(model: Model, step: float, uv_step: float = prog.UV_STEP
-                             ) -> tuple[MeshDeclaration, BaseMesh, ProgressiveMesh | None]:
-    """The declaration, base mesh and progressive continuation (None when the base mesh holds
-    every position) of a model that :func:`writes_progressively`; positions quantised to step,
-    the updates' UVs to uv_step (the base mesh's are exact)."""
+def progressive_mesh_records(model: Model, step: float, uv_step: float = prog.UV_STEP, layout: str = "sdk"
+                             ) -> tuple[MeshDeclaration, list[BaseMesh | ProgressiveMesh]]:
+    """The declaration and the continuation blocks (a base mesh unless the layout has none, then
+    the progressive continuations, in resolution order) of a model that
+    :func:`writes_progressively`; positions quantised to step, the updates' UVs to uv_step (the
+    base mesh's are exact); layout one of :data:`LAYOUTS`."""
     mesh = model.mesh
     positions = np.ascontiguousarray(mesh.positions, dtype=np.float32)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     n, m = len(positions), len(faces)
     colors = None if mesh.colors is None else np.asarray(mesh.colors, dtype=np.uint8)
     uvs = None if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float32)
+    sdk = layout == "sdk"
     try:
-        enc = prog.encode_updates(positions, faces, step, colors, uvs, uv_step)
+        enc = prog.encode_updates(positions, faces, step, colors, uvs, uv_step, base_mesh=not sdk,
+                                  block_updates=prog.SDK_BLOCK_UPDATES if sdk else None)
     except prog.UVStepError as e:
         raise SceneError(model.name, "mesh.uvs", f"cannot be coded at uv_step {uv_step:g}: {e}") from None
     except prog.PositionStepError as e:
@@ -156,8 +171,8 @@ def progressive_mesh_records(model: Model, step: float, uv_step: float = prog.UV
         corner_specular=absent,
         corner_texcoords=enc.base_tex_faces.reshape(nbf, 1, 3) if textured else np.zeros((nbf, 0, 3), np.int64),
     )
-    updates = ProgressiveMesh(model.name, 0, nb, n, enc.updates) if n > nb else None
-    return declaration, base, updates
+    updates = [ProgressiveMesh(model.name, 0, start, end, data) for start, end, data in enc.blocks]
+    return declaration, ([base] if nb or not sdk else []) + updates
 
 
 def _shader_record(shader: Shader) -> LitTextureShader:
@@ -171,29 +186,44 @@ def _shader_record(shader: Shader) -> LitTextureShader:
     )
 
 
-def _mesh_blocks(model: Model, progressive: prog.Progressive | None) -> tuple[MeshDeclaration, list[Record]]:
+def _mesh_blocks(model: Model, progressive: prog.Progressive | None, layout: str
+                 ) -> tuple[MeshDeclaration, list[Record]]:
     """A model's mesh declaration and its continuation blocks (base mesh, then any updates)."""
     if progressive is not None and writes_progressively(model):
-        declaration, base, updates = progressive_mesh_records(model, progressive.position_step, progressive.uv_step)
-        return declaration, [base] if updates is None else [base, updates]
+        return progressive_mesh_records(model, progressive.position_step, progressive.uv_step, layout)
     declaration, base = mesh_records(model)
     return declaration, [base]
 
 
+def _priority_groups(per_mesh: list[list[Record]], textures: list[Record]) -> list[Record]:
+    """The continuation blocks as the reference SDK's writer orders them: group j (j = 1, 2, ...)
+    is a priority update of priority PRIORITY_STEP * j, then the j-th block of every mesh that
+    has one (model order), and in group 1 the texture images after them."""
+    out: list[Record] = []
+    depth = max([len(blocks) for blocks in per_mesh] + [1 if textures else 0])
+    for j in range(depth):
+        out.append(PriorityUpdate(PRIORITY_STEP * (j + 1)))
+        out.extend(blocks[j] for blocks in per_mesh if j < len(blocks))
+        if j == 0:
+            out.extend(textures)
+    return out
+
+
 def declarations_and_continuations(scene: Scene, progressive: prog.Progressive | None = None,
-                                   map_: Callable = map) -> tuple[list[Record], list[Record]]:
+                                   map_: Callable = map, layout: str = "sdk") -> tuple[list[Record], list[Record]]:
     """The declaration blocks (without the file header) and the continuation blocks, in order.
 
-    progressive : write the models that :func:`writes_progressively` as base mesh + updates
+    progressive : write the models that :func:`writes_progressively` progressively
     map_ : how the models' meshes are prepared (an executor's map runs them at once: each mesh is
         independent and its kernels release the GIL); results keep the models' order
+    layout : one of :data:`LAYOUTS` (see the module's docstring)
     """
     node_chains: list[Record] = []
     resources: list[Record] = []
-    continuations: list[Record] = []
+    per_mesh: list[list[Record]] = []
     nodes = node_order(scene)
     models = [node for node in nodes if isinstance(node, Model)]
-    meshes = dict(zip((m.name for m in models), map_(lambda m: _mesh_blocks(m, progressive), models)))
+    meshes = dict(zip((m.name for m in models), map_(lambda m: _mesh_blocks(m, progressive, layout), models)))
     for node in nodes:
         parents = (Parent(node.parent, _column_major(node.transform)),)
         meta = _metadata(node.metadata)
@@ -203,22 +233,26 @@ def declarations_and_continuations(scene: Scene, progressive: prog.Progressive |
                 ShadingModifier(node.name, 1, SHADING_ALL, ((node.shader,),)),
             )
             declaration, mesh_continuations = meshes[node.name]
-            continuations.extend(mesh_continuations)
+            per_mesh.append(mesh_continuations)
             resources.append(ModifierChain(node.name, ChainType.MODEL_RESOURCE, 0, (declaration,)))
         else:
             blocks = (GroupNode(node.name, parents, meta),)
         node_chains.append(ModifierChain(node.name, ChainType.NODE, 0, blocks))
     textures: list[Record] = []
+    images: list[Record] = []
     for texture in scene.textures:
         info = sniff(bytes(texture.data))
         image = ImageFormat(info.compression, info.channels, 0, len(texture.data))
         declaration = TextureDeclaration(texture.name, info.height, info.width, info.channels, (image,))
         textures.append(ModifierChain(texture.name, ChainType.TEXTURE, 0, (declaration,)))
-        continuations.append(TextureContinuation(texture.name, 0, bytes(texture.data)))
+        images.append(TextureContinuation(texture.name, 0, bytes(texture.data)))
     shaders = [_shader_record(s) for s in scene.shaders]
     materials = [
         MaterialBlock(m.name, MATERIAL_ALL, tuple(m.ambient), tuple(m.diffuse), tuple(m.specular),
                       tuple(m.emissive), m.reflectivity, m.opacity)
         for m in scene.materials
     ]
-    return node_chains + resources + textures + shaders + materials, continuations
+    declarations = node_chains + resources + textures + shaders + materials
+    if layout == "single":
+        return declarations, [block for blocks in per_mesh for block in blocks] + images
+    return [PriorityUpdate(0), *declarations], _priority_groups(per_mesh, images)

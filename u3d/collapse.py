@@ -8,6 +8,12 @@ its parent; the faces that then hold the parent twice disappear (they are the sp
 and the other faces holding k get the parent instead (the split's moved faces). No link
 condition is needed for that to be a valid stream, and the position difference of every update
 is one edge of the surface.
+
+Without a base mesh (``roots_in_base=False``, what the reference SDK's writer makes: minimum
+resolution 0), only the vertices of degenerate faces stay in the base (no split makes such a
+face); every other root splits off the vertex just before it, with no new faces and no moved
+faces (its component is still collapsed into it), and the very first vertex, when nothing is
+left in the base, is the first update, predicted from the origin.
 """
 
 from __future__ import annotations
@@ -167,8 +173,12 @@ def _preorder(parent):  # pragma: no cover - compiled
     return tin, tout
 
 
-def collapse_order(n: int, faces: np.ndarray) -> CollapseOrder:
-    """The collapse sequence of a mesh of n positions and faces (m, 3) int64."""
+def collapse_order(n: int, faces: np.ndarray, roots_in_base: bool = True) -> CollapseOrder:
+    """The collapse sequence of a mesh of n positions and faces (m, 3) int64.
+
+    roots_in_base : the base holds one root per connected component (True), or only the
+        vertices of degenerate faces (False: the other roots become updates, see above).
+    """
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
     forced = np.zeros(n, np.bool_)
@@ -179,6 +189,12 @@ def collapse_order(n: int, faces: np.ndarray) -> CollapseOrder:
     rank[order] = np.arange(n)
     po = parent_old[order]
     parent = np.where(po >= 0, rank[np.maximum(po, 0)], -1)
+    if not roots_in_base:
+        # the forced vertices come first in the order, then the other roots: chain those
+        n_forced = int(forced.sum())
+        roots = np.arange(max(n_forced, 1), nb)
+        parent[roots] = roots - 1
+        nb = n_forced
     tin, tout = _preorder(parent)
     return CollapseOrder(order, parent, int(nb), rank[faces] if len(faces) else faces, tin, tout)
 

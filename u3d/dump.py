@@ -13,9 +13,9 @@ import numpy as np
 
 from .blocks import read_blocks
 from .reader import decode, image_size
-from .records import ModifierChain, UnknownBlock
+from .records import BaseMesh, MeshDeclaration, ModifierChain, PriorityUpdate, ProgressiveMesh, UnknownBlock
 
-__all__ = ["dump_lines", "summary_lines"]
+__all__ = ["dump_lines", "summary_lines", "block_sequence"]
 
 _ARRAY_ROWS = 3  # rows of each array shown
 
@@ -62,11 +62,38 @@ def dump_lines(data: bytes) -> Iterator[str]:
         yield from _record_lines(rec, offset, 0)
 
 
+def _shape(rec) -> str:
+    name = type(rec).__name__
+    if isinstance(rec, PriorityUpdate):
+        return f"{name} {rec.priority}"
+    if isinstance(rec, ProgressiveMesh):
+        return f"{name} {rec.name!r} {rec.start_resolution}..{rec.end_resolution}"
+    if isinstance(rec, BaseMesh):
+        return f"{name} {rec.name!r} {len(rec.positions)} positions {rec.face_count} faces"
+    if isinstance(rec, MeshDeclaration):
+        return f"{name} {rec.name!r} resolution {rec.min_resolution}..{rec.max_resolution}"
+    if isinstance(rec, UnknownBlock):
+        return f"{name} {rec.block_type:#010x}"
+    if isinstance(rec, ModifierChain):
+        return f"{name} {rec.name!r} [{', '.join(_shape(b) for b in rec.blocks)}]"
+    return name
+
+
+def block_sequence(data: bytes) -> list[str]:
+    """One short line per top-level block: its kind, and for priority updates the priority, for
+    mesh blocks the name and resolutions (a progressive block's start..end), for modifier chains
+    the blocks inside."""
+    return [_shape(rec) for rec, _ in read_blocks(data)]
+
+
 def summary_lines(data: bytes) -> Iterator[str]:
     """What the file decodes to: one line per mesh (full resolution) and per texture.
 
     Raises :class:`u3d.DecodeError` when the file does not decode."""
     f = decode(data)
+    yield "sequence:"
+    for line in block_sequence(data):
+        yield f"  {line}"
     yield "decoded:"
     for name, mesh in f.meshes.items():
         c = mesh.counts

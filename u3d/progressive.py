@@ -27,6 +27,14 @@ does this module. Checked against the reference decoder: texcoord counts and eve
 equal to this module's decoding.
 Models with normals are written as a base mesh (:mod:`u3d.build` falls back).
 
+Block layout (:func:`encode_updates`' base_mesh and block_updates): what the reference SDK's
+writer makes is no base mesh (minimum resolution 0: the first update has no split position and
+is predicted from the origin; only a mesh with degenerate faces keeps those faces' vertices in a
+base mesh, since no split makes such a face) and blocks of at most :data:`SDK_BLOCK_UPDATES`
+updates, each block with its own coder and fresh adaptive contexts (the decoder restarts them
+per block too); the other layout is a base mesh of one root per connected component and all
+updates in one block.
+
 Decoding also reads files without a base mesh (MeshLab and IDTF write none: the first update
 starts at resolution 0), which the oracle tests compare with the meshes pymeshlab was given.
 """
@@ -44,9 +52,11 @@ from .updates import MESSAGES, NO_ROOM, NO_SOURCE, OK, PAST_END, Source, State, 
 from .wedges import base_texcoords, number_wedges
 
 __all__ = ["Progressive", "CollapseOrder", "collapse_order", "encode_updates", "decode_updates", "EncodedMesh",
-           "DecodedUpdates", "PositionStepError", "UVStepError", "UV_STEP", "COLOR_STEP"]
+           "DecodedUpdates", "PositionStepError", "UVStepError", "UV_STEP", "COLOR_STEP", "SDK_BLOCK_UPDATES",
+           "block_bounds"]
 
 UV_STEP = 2.0**-14  # the default texcoord inverse quantisation: a quarter texel of a 4096-texel texture
+SDK_BLOCK_UPDATES = 4096  # resolution updates per progressive block in the reference SDK's writer
 
 @dataclass(frozen=True)
 class Progressive:
@@ -78,9 +88,10 @@ class UVStepError(ValueError):
 class EncodedMesh:
     """One mesh, progressively: the base mesh, the coded updates, what a decoder rebuilds.
 
-    base_positions (nb, 3) float32, base_faces (f, 3) int64: the base mesh; base_colors (nb, 4)
-    float32 RGBA in 0..1 (vertex i has colour i) or None;
-    updates : the coded resolution updates nb .. n - 1 (flushed), for one continuation block;
+    base_positions (nb, 3) float32, base_faces (f, 3) int64: the base mesh (nb may be 0);
+    base_colors (nb, 4) float32 RGBA in 0..1 (vertex i has colour i) or None;
+    blocks : ((start, end, coded updates start .. end - 1, flushed), ...), one per progressive
+        continuation block, contiguous from nb to n (none when nb == n);
     positions (n, 3) float32 and faces (m, 3) int64: the decoded mesh, in decoder order; colors
     (n, 4) float32 RGBA decoded (vertex i's colour is i), or None;
     order (n,) int64: decoded vertex i is the given vertex order[i];
@@ -91,7 +102,7 @@ class EncodedMesh:
 
     base_positions: np.ndarray
     base_faces: np.ndarray
-    updates: bytes
+    blocks: tuple
     positions: np.ndarray
     faces: np.ndarray
     order: np.ndarray
@@ -102,17 +113,40 @@ class EncodedMesh:
     texcoords: np.ndarray | None = None
     tex_faces: np.ndarray | None = None
 
+    @property
+    def updates(self) -> bytes:
+        """The coded updates of a mesh written as one block (b"" for none)."""
+        if len(self.blocks) > 1:
+            raise ValueError(f"the updates are {len(self.blocks)} blocks, not one")
+        return self.blocks[0][2] if self.blocks else b""
+
+
+def block_bounds(start: int, end: int, block_updates: int | None) -> list[tuple[int, int]]:
+    """[(start, end)] of consecutive blocks covering resolutions start .. end - 1, each of at most
+    block_updates updates (None: one block); [] when start == end."""
+    if end <= start:
+        return []
+    size = end - start if block_updates is None else block_updates
+    cuts = list(range(start, end, size)) + [end]
+    return list(zip(cuts[:-1], cuts[1:]))
+
 
 COLOR_STEP = 1.0 / 255.0  # the diffuse inverse quantisation: 8-bit colours are decoded exactly
 
 
 def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
                    colors: np.ndarray | None = None, uvs: np.ndarray | None = None,
-                   uv_step: float = UV_STEP) -> EncodedMesh:
+                   uv_step: float = UV_STEP, *, base_mesh: bool = True,
+                   block_updates: int | None = None) -> EncodedMesh:
     """Encode a mesh progressively: positions (n, 3) float32, faces (m, 3) int64, step > 0,
     colors (n, 4) uint8 RGBA per vertex or None (quantised at :data:`COLOR_STEP`), uvs (m, 3, 2)
     float32 per corner or None: the base mesh keeps its texcoords exactly, every update's are
     within uv_step / 2 (plus float32 rounding).
+
+    base_mesh : a base mesh of one root per connected component (True), or none but the
+        vertices of degenerate faces (False, the reference SDK's writer: minimum resolution 0)
+    block_updates : at most this many updates per block (:data:`SDK_BLOCK_UPDATES` as the SDK),
+        None for one block
 
     Raises PositionStepError when a position difference is 2^31 steps or more, UVStepError when
     a UV difference is.
@@ -120,11 +154,13 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
     positions = np.ascontiguousarray(positions, dtype=np.float32)
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     n, m = len(positions), len(faces)
-    co = collapse_order(n, faces)
+    co = collapse_order(n, faces, roots_in_base=base_mesh)
     p = np.ascontiguousarray(positions[co.order])
     nb = co.n_base
     if n > nb:
-        span = np.abs(p[nb:].astype(np.float64) - p[co.parent[nb:]].astype(np.float64)).max()
+        par = co.parent[nb:]  # -1: the first vertex of a mesh without a base, predicted from the origin
+        ref = np.where(par[:, None] >= 0, p[np.maximum(par, 0)].astype(np.float64), 0.0)
+        span = np.abs(p[nb:].astype(np.float64) - ref).max()
         if not span / step < 2.0**31:
             raise PositionStepError(f"an edge of {span:g} is {span / step:.3g} steps of {step:g}, past a U32 magnitude")
     fo = co.faces
@@ -161,24 +197,34 @@ def encode_updates(positions: np.ndarray, faces: np.ndarray, step: float,
         n_tex = 0
     src = Source(p, col if col is not None else NO_SOURCE.colors, co.parent, new_ptr, created, third, left, fo, co.tin,
                  co.tout, wptr, wuv, wvert, cw)
-    capacity = coder.capacity_bytes((12 if col is None else 40) * n + (40 if textured else 0) * n + 6 * m + 64)
+    bounds = block_bounds(nb, n, block_updates)
+    capacity = coder.capacity_bytes((12 if col is None else 40) * n + (40 if textured else 0) * n + 6 * m
+                                    + 64 * (1 + len(bounds)))
     while True:
         st = State(n, m, p[:nb], base_faces, base_orig, n_colors=n, color_step=COLOR_STEP, base_colors=base_colors,
                    base_color_faces=base_faces, n_tex=n_tex, tex_step=float(uv_step), base_tex=base_tex,
                    base_tex_faces=base_tex_faces, base_wedges=base_wedges)
         buf = np.zeros(capacity, np.uint8)
-        hists = coder.new_histograms(N_SLOTS)
-        s, code, k = code_updates(True, buf, coder.INITIAL, hists, nb, n, float(step), st.mesh, st.sets, st.col,
-                                  st.tex, src, st.scratch())
+        spans, at, code, k = [], 0, OK, nb
+        for start, end in bounds:
+            # each block: a fresh coder (starting at the byte where the last one ended) and contexts
+            s = (coder.INITIAL[0], coder.INITIAL[1], coder.INITIAL[2], 8 * at)
+            s, code, k = code_updates(True, buf, s, coder.new_histograms(N_SLOTS), start, end, float(step), st.mesh,
+                                      st.sets, st.col, st.tex, src, st.scratch())
+            if code != OK:
+                break
+            _, stop = coder.flush(buf, s, True)
+            spans.append((start, end, at, stop))
+            at = stop
         if code == NO_ROOM:
             capacity *= 2
             continue
         if code != OK:
             raise (UVStepError if textured else PositionStepError)(f"update {k}: {MESSAGES.get(code, code)}")
         break
-    _, size = coder.flush(buf, s, n > nb)
+    blocks = tuple((start, end, buf[a:b].tobytes()) for start, end, a, b in spans)
     nf = st.mesh.n_faces[0]
-    return EncodedMesh(p[:nb].copy(), base_faces, buf[:size].tobytes(), st.mesh.positions, st.mesh.faces[:nf].copy(),
+    return EncodedMesh(p[:nb].copy(), base_faces, blocks, st.mesh.positions, st.mesh.faces[:nf].copy(),
                        co.order, base_colors, st.col.values[:, MEMORY_ORDER] if st.col.present else None,
                        base_tex, base_tex_faces, st.tex.values.copy() if textured else None,
                        st.tex.corners[:nf].copy() if textured else None)

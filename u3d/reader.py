@@ -1,4 +1,7 @@
-"""``decode``: the reader twin of :func:`u3d.encode`, also for base-mesh files of the reference SDK.
+"""``decode``: the reader twin of :func:`u3d.encode`, also for the files of the reference SDK's writer
+(MeshLab's, IDTFConverter's: progressive meshes without a base mesh, in blocks of 4,096 updates).
+
+Priority update blocks only order the stream; the scene view ignores them.
 
 :class:`DecodedFile` keeps every block record (for ``python -m u3d dump`` and field-level tests)
 and offers the scene view the PDF builder needs: nodes with parents, models with their mesh

@@ -15,7 +15,8 @@ __all__ = [
     "BlockType", "MetaEntry", "FileHeader", "Parent", "GroupNode", "ModelNode", "ShadingModifier",
     "ModifierChain", "ShadingDescription", "MeshDeclaration", "BaseMesh", "LitTextureShader",
     "TextureLayer", "MaterialBlock", "ImageFormat", "TextureDeclaration", "TextureContinuation",
-    "UnknownBlock", "ProgressiveMesh", "Record", "Profile", "ChainType", "MeshAttr", "ShaderAttr", "ShadingAttr",
+    "UnknownBlock", "ProgressiveMesh", "PriorityUpdate", "Record", "Profile", "ChainType", "MeshAttr", "ShaderAttr",
+    "ShadingAttr",
 ]
 
 
@@ -24,6 +25,7 @@ class BlockType:
 
     FILE_HEADER = 0x00443355  # 9.4.1
     MODIFIER_CHAIN = 0xFFFFFF14  # 9.4.2
+    PRIORITY_UPDATE = 0xFFFFFF15  # 9.4 (priority update): the priority of the blocks after it
     GROUP_NODE = 0xFFFFFF21  # 9.5.1
     MODEL_NODE = 0xFFFFFF22  # 9.5.2
     CLOD_MESH_DECLARATION = 0xFFFFFF31  # 9.6.1.1
@@ -94,6 +96,15 @@ class FileHeader:
     file_size: int
     character_encoding: int = 106
     units_scale: float | None = None
+    metadata: tuple[MetaEntry, ...] = ()
+
+
+@dataclass(frozen=True)
+class PriorityUpdate:
+    """The priority update block (0xFFFFFF15): U32 priority of the blocks that follow it (0 for
+    declarations; the reference SDK's writer gives continuation blocks 256, 512, ...)."""
+
+    priority: int
     metadata: tuple[MetaEntry, ...] = ()
 
 
@@ -328,5 +339,5 @@ class UnknownBlock:
 Record = (
     FileHeader | GroupNode | ModelNode | ShadingModifier | ModifierChain | MeshDeclaration | BaseMesh
     | LitTextureShader | MaterialBlock | TextureDeclaration | TextureContinuation | UnknownBlock
-    | ProgressiveMesh
+    | ProgressiveMesh | PriorityUpdate
 )

@@ -863,7 +863,7 @@ class State:
                  base_wedges: np.ndarray | None = None) -> None:
         nb, nbf = len(base_positions), len(base_faces)
         rows = max(m, nbf)
-        bt = None if base_tex is None else np.asarray(base_tex, np.float32).reshape(len(base_tex), -1)
+        bt = None if base_tex is None else np.asarray(base_tex, np.float32).reshape(-1, 4)  # empty without a base mesh
         self.tex = _attribute(base_tex is not None, tex_step, n_tex, rows, bt, base_tex_faces, nbf, base_wedges)
         # the base mesh's R, G, B, A in the decoder's memory order
         bc = None if base_colors is None else np.asarray(base_colors, np.float32)[:, MEMORY_ORDER]
@@ -889,6 +889,9 @@ class State:
                                 self._marks[0], self._marks[1], self._marks[2], self._marks[3])
 
     def scratch(self) -> Scratch:
-        """The scratch arrays of one code_updates call, marks reset to -1."""
+        """The scratch arrays of one code_updates call (one block): marks reset to -1 and the
+        previous new face's colour and texcoord indices to 0, as the reference decoder starts
+        every progressive block."""
         self._marks.fill(-1)
+        self._scratch.previous.fill(0)
         return self._scratch

@@ -59,10 +59,15 @@ def small_mesh(draw):
     return u3d.Mesh(np.asarray(pos, np.float32) * STEP, np.asarray(faces, np.int64).reshape(-1, 3))
 
 
+def has_degenerate_faces(mesh: u3d.Mesh) -> bool:
+    f = np.asarray(mesh.faces)
+    return bool(((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])).any())
+
+
 @settings(max_examples=150, deadline=None)
-@given(st.lists(small_mesh(), min_size=1, max_size=3))
-def test_round_trip_of_random_meshes(meshes):
-    data = u3d.encode(scene_of(*meshes), progressive=u3d.Progressive(STEP))
+@given(st.lists(small_mesh(), min_size=1, max_size=3), st.sampled_from(["sdk", "single"]))
+def test_round_trip_of_random_meshes(meshes, layout):
+    data = u3d.encode(scene_of(*meshes), progressive=u3d.Progressive(STEP), layout=layout)
     f = u3d.decode(data)
     for i, mesh in enumerate(meshes):
         got = f.mesh_of(f"part{i}")
@@ -70,7 +75,9 @@ def test_round_trip_of_random_meshes(meshes):
         assert got.faces.shape == (mesh.n_faces, 3)
         assert used_positions(got.positions, STEP) == used_positions(mesh.positions, STEP)
         assert corner_triples(got.positions, got.faces, STEP) == corner_triples(mesh.positions, mesh.faces, STEP)
-        assert got.declaration.min_resolution == len(got.stored_base.positions)
+        # the "sdk" layout has a base mesh only for the vertices of degenerate faces
+        assert (got.stored_base is not None) == (layout == "single" or has_degenerate_faces(mesh))
+        assert got.declaration.min_resolution == (len(got.stored_base.positions) if got.stored_base else 0)
 
 
 @settings(max_examples=60, deadline=None)
@@ -96,21 +103,26 @@ def test_grid_is_written_progressively_and_much_smaller():
     mesh = grid_mesh(20, normals=False, colors=False)
     data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(0.001))
     (decl,) = blocks_of(data, MeshDeclaration)
-    (base,) = blocks_of(data, BaseMesh)
     (upd,) = blocks_of(data, ProgressiveMesh)
-    assert (decl.min_resolution, decl.max_resolution, decl.position_count, decl.face_count) == (1, 441, 441, 800)
+    assert (decl.min_resolution, decl.max_resolution, decl.position_count, decl.face_count) == (0, 441, 441, 800)
     assert decl.position_iq == pytest.approx(0.001) and decl.attributes & 1
+    assert blocks_of(data, BaseMesh) == []
+    assert (upd.start_resolution, upd.end_resolution) == (0, 441)
+    single = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(0.001), layout="single")
+    (base,) = blocks_of(single, BaseMesh)
     assert len(base.positions) == 1 and base.face_count == 0
-    assert (upd.start_resolution, upd.end_resolution) == (1, 441)
     assert len(data) * 3 < len(u3d.encode(scene_of(mesh)))
     got = u3d.decode(data).mesh_of("part0")
     assert corner_triples(got.positions, got.faces, 0.001) == corner_triples(mesh.positions, mesh.faces, 0.001)
 
 
-def test_explicit_triangle_stream():
+@pytest.mark.parametrize("layout", ["single", "sdk"])
+def test_explicit_triangle_stream(layout):
     """One triangle, every field of the stream read back in its context.
 
-    Base: vertex 0 alone (the component's root). Update 1 splits vertex 1 off 0: no face yet
+    Base ("single" layout): vertex 0 alone (the component's root); without a base mesh ("sdk"),
+    update 0 makes vertex 0: its split position a plain U32 0, no colours, no faces, its position
+    from the origin. Update 1 splits vertex 1 off 0: no face yet
     (a face needs three distinct positions). Update 2 splits vertex 2 off 0 and creates the
     face (2, 0, 1) = (new, split, third), orientation 'right' (2); the split position has no
     faces, so its local position set is empty and the third position 1 is coded globally (type
@@ -118,11 +130,17 @@ def test_explicit_triangle_stream():
     flags. Positions: sign bits (x 1, y 2, z 4) and magnitudes in steps from the split position.
     """
     mesh = u3d.Mesh(np.array([[0, 0, 0], [2, 0, 0], [0, 3, -1]], np.float32) * STEP, np.array([[0, 1, 2]]))
-    data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(STEP))
+    data = u3d.encode(scene_of(mesh), progressive=u3d.Progressive(STEP), layout=layout)
     (upd,) = blocks_of(data, ProgressiveMesh)
-    assert (upd.start_resolution, upd.end_resolution) == (1, 3)
+    first = 1 if layout == "single" else 0
+    assert (upd.start_resolution, upd.end_resolution) == (first, 3)
     r = BitReader(upd.updates)
     values = []
+    if first == 0:
+        values.append(("split", r.u32()))
+        values.append(("colours", r.compressed(99, 2), r.compressed(101, 2), r.compressed(123, 2)))
+        values.append(("new faces", r.compressed(1)))
+        values.append(("position", r.compressed(20, 1), r.compressed(21), r.compressed(22), r.compressed(23)))
     for k in (1, 2):
         values.append(("split", r.compressed(0x400 + k)))
         values.append(("colours", r.compressed(99, 2), r.compressed(101, 2), r.compressed(123, 2)))
@@ -133,7 +151,8 @@ def test_explicit_triangle_stream():
             third = r.compressed(4) if kind == 1 else r.compressed(0x400 + k)
             values.append(("face", shading, orient, kind, third))
         values.append(("position", r.compressed(20, 1), r.compressed(21), r.compressed(22), r.compressed(23)))
-    assert values == [
+    vertex_0 = [("split", 0), ("colours", 0, 0, 0), ("new faces", 0), ("position", 0b000, 0, 0, 0)]
+    assert values == vertex_0[: 4 * (1 - first)] + [
         ("split", 0), ("colours", 0, 0, 0), ("new faces", 0), ("position", 0b000, 2, 0, 0),
         ("split", 0), ("colours", 0, 0, 0), ("new faces", 1), ("face", 0, 2, 2, 1), ("position", 0b100, 0, 3, 1),
     ]
@@ -221,7 +240,7 @@ def textured_scene(meshes, colors):
 def test_uvs_round_trip(colors, data):
     meshes = data.draw(st.lists(textured_mesh(colors), min_size=1, max_size=2))
     out = u3d.encode(textured_scene(meshes, colors), progressive=u3d.Progressive(STEP, uv_step=UV_STEP))
-    assert len(blocks_of(out, BaseMesh)) == len(meshes)
+    assert len(blocks_of(out, BaseMesh)) == sum(map(has_degenerate_faces, meshes))
     f = u3d.decode(out)
     for i, mesh in enumerate(meshes):
         got = f.mesh_of(f"part{i}")

@@ -27,6 +27,13 @@ def header(profile: int, size: int) -> bytes:
     return block(0x00443355, struct.pack("<HHIIQI", 0, 0, profile, size, size, 106))
 
 
+def priority(value: int) -> bytes:
+    # the priority update block (0xFFFFFF15): U32 the priority of the blocks after it; the
+    # reference SDK's writer puts priority 0 before the declarations and 256 before the first
+    # continuation blocks
+    return block(0xFFFFFF15, struct.pack("<I", value))
+
+
 def test_one_group_node_file():
     # Modifier chain 9.4.2: name "g", type 0 (node), attributes 0, then 11 bytes so far: one
     # byte of padding to reach 12, the modifier count 1, and the group node block 9.5.1 with one
@@ -34,8 +41,9 @@ def test_one_group_node_file():
     group = block(0xFFFFFF21, string("g") + struct.pack("<I", 1) + string("") + IDENTITY)
     chain = block(0xFFFFFF14, string("g") + struct.pack("<II", 0, 0) + b"\x00" + struct.pack("<I", 1) + group)
     assert len(group) == 12 + 73 + 3 and len(chain) == 12 + 104
-    expected = header(0, 36 + len(chain)) + chain
+    expected = header(0, 36 + 16 + len(chain)) + priority(0) + chain
     assert u3d.encode(u3d.Scene((u3d.Group("g"),))) == expected
+    assert u3d.encode(u3d.Scene((u3d.Group("g"),)), layout="single") == header(0, 36 + len(chain)) + chain
 
 
 def test_metadata_bytes():
@@ -43,7 +51,8 @@ def test_metadata_bytes():
     meta = struct.pack("<I", 1) + struct.pack("<I", 0) + string("k") + string("ü")
     group = block(0xFFFFFF21, string("g") + struct.pack("<I", 1) + string("") + IDENTITY, meta)
     chain = block(0xFFFFFF14, string("g") + struct.pack("<II", 0, 0) + b"\x00" + struct.pack("<I", 1) + group)
-    assert u3d.encode(u3d.Scene((u3d.Group("g", metadata={"k": "ü"}),))) == header(0, 36 + len(chain)) + chain
+    got = u3d.encode(u3d.Scene((u3d.Group("g", metadata={"k": "ü"}),)))
+    assert got == header(0, 36 + 16 + len(chain)) + priority(0) + chain
 
 
 def test_one_triangle_no_compression():
@@ -76,16 +85,23 @@ def test_one_triangle_no_compression():
     # 0 1 2) and the SDK's trailing U32 0, no flush.
     base = block(0xFFFFFF3B, string("t") + struct.pack("<I", 0) + struct.pack("<6I", 1, 3, 0, 0, 0, 0)
                  + pos.tobytes() + struct.pack("<4I", 0, 0, 1, 2) + struct.pack("<I", 0))
-    declarations = nodes + resource + shader + material
-    size = 36 + len(declarations) + len(base)
+    # the priority updates: 0 before the declarations (counted in the declaration size), 256
+    # before the base mesh
+    declarations = priority(0) + nodes + resource + shader + material
+    continuations = priority(256) + base
+    size = 36 + len(declarations) + len(continuations)
     header = block(0x00443355, struct.pack("<HHIIQI", 0, 0, 0x4, 36 + len(declarations), size, 106))
-    expected = header + declarations + base
+    expected = header + declarations + continuations
     assert u3d.encode(scene, no_compression=True) == expected
+    # the "single" layout writes no priority updates
+    single = block(0x00443355, struct.pack("<HHIIQI", 0, 0, 0x4, 36 + len(declarations) - 16, size - 32, 106))
+    assert u3d.encode(scene, no_compression=True, layout="single") == single + declarations[16:] + base
     # Compressed, the same file differs only in the face stream of the base mesh: the shading id
     # escape costs nothing (probability 1), its U32 0 is four zero bytes from the initial state,
     # and the indices 0 1 2 in the static context of 3 symbols follow.
     data = u3d.encode(scene)
     assert data[: 36 + len(declarations)][36:] == declarations
+    assert data[36 + len(declarations):][:16] == priority(256)
 
 
 def test_units_scale_in_header():

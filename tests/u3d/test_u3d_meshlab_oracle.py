@@ -5,6 +5,7 @@ fail a round trip; the SDK's writer is independent of it. pymeshlab writes progr
 (no base mesh, minimum resolution 0) with positions as (-x, z, y) at position quality 500 and
 colours per corner, in a vertex order of its own; the files are made here, at test time, in a
 child process (every second U3D save in one process fails) with the en_US.UTF-8 locale it needs.
+The same files are the reference for the block sequence encode's default ("sdk") layout writes.
 """
 
 from __future__ import annotations
@@ -19,7 +20,15 @@ import pytest
 
 import u3d
 from u3d.blocks import read_blocks
-from u3d.records import ModifierChain
+from u3d.records import (
+    BaseMesh,
+    LitTextureShader,
+    MaterialBlock,
+    MeshDeclaration,
+    ModifierChain,
+    PriorityUpdate,
+    ProgressiveMesh,
+)
 
 _SAVE = r"""
 import sys, numpy as np, pymeshlab
@@ -154,3 +163,48 @@ def test_dump_refuses_an_unknown_modifier_chain_type(meshlab, tmp_path):
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1 and "modifier chain type 7" in run.stderr
     assert f"at byte {at}" in run.stderr
+
+
+def _continuations(data: bytes) -> list[tuple]:
+    """The blocks after the last declaration block: ("priority", p), (kind, start, end) for
+    progressive blocks, (kind,) for others; MeshLab's header's declaration size cannot say
+    where they start (it reads 36)."""
+    blocks = [rec for rec, _ in read_blocks(data)]
+    last = max(i for i, rec in enumerate(blocks) if isinstance(rec, (ModifierChain, LitTextureShader, MaterialBlock)))
+    out = []
+    for rec in blocks[last + 1:]:
+        if isinstance(rec, PriorityUpdate):
+            out.append(("priority", rec.priority))
+        elif isinstance(rec, ProgressiveMesh):
+            out.append(("ProgressiveMesh", rec.start_resolution, rec.end_resolution))
+        else:
+            out.append((type(rec).__name__,))
+    return out
+
+
+def test_our_file_has_the_block_sequence_of_the_sdks_own_writer(meshlab):
+    """pymeshlab (the SDK's writer) and encode write the same mesh as the same sequence: priority
+    0 after the header, the declarations (minimum resolution 0), then three blocks of at most
+    4,096 updates from resolution 0, each after its priority update (256, 512, 768)."""
+    pos, faces = _surface(100, 9)  # 10,201 positions
+    path, source = meshlab("blocks", pos, faces)
+    theirs = path.read_bytes()
+    (their_decl,) = [b for rec, _ in read_blocks(theirs) if isinstance(rec, ModifierChain) for b in rec.blocks
+                     if isinstance(b, MeshDeclaration)]
+    mesh = u3d.Mesh(source["positions"].astype(np.float32), source["faces"].astype(np.int64))
+    scene = u3d.Scene((u3d.Model("m", mesh, "s"),), (u3d.Shader("s", "m"),), (u3d.Material("m"),))
+    ours = u3d.encode(scene, progressive=u3d.Progressive(their_decl.position_iq))
+    n = len(pos)
+    expected = [("priority", 256), ("ProgressiveMesh", 0, 4096), ("priority", 512), ("ProgressiveMesh", 4096, 8192),
+                ("priority", 768), ("ProgressiveMesh", 8192, n)]
+    assert _continuations(theirs) == expected
+    assert _continuations(ours) == expected
+    for data in (theirs, ours):
+        blocks = [rec for rec, _ in read_blocks(data)]
+        assert blocks[1] == PriorityUpdate(0)
+        assert not any(isinstance(rec, BaseMesh) for rec in blocks)
+        (decl,) = [b for rec in blocks if isinstance(rec, ModifierChain) for b in rec.blocks
+                   if isinstance(b, MeshDeclaration)]
+        assert (decl.min_resolution, decl.max_resolution) == (0, n)
+    (got,) = u3d.decode(theirs).meshes.values()
+    assert got.counts["positions"] == n
