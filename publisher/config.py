@@ -427,9 +427,13 @@ class PdfSettings(_Section):
     """Bits kept per channel of vertex colours; default 6 (64 levels, invisible on scan colour). 8 is
     exact and makes longer colour indices."""
     mesh_encoding: Literal["progressive", "base"] = "progressive"
-    """"progressive" (default; what Acrobat's and MeshLab's exporters write): a small base mesh plus one
-    vertex split per vertex, several times smaller, for every mesh without stored normals; "base": plain
+    """"progressive" (default; what Acrobat's and MeshLab's exporters write): one vertex split per
+    vertex, several times smaller, for every mesh without stored normals; "base": plain
     float32 base meshes cut into sub-models (``split_models``). Progressive needs a position_step."""
+    u3d_layout: Literal["sdk", "single"] = "sdk"
+    """How the U3D's blocks are laid out: "sdk" (default) as the reference SDK's own writer does (no
+    base mesh, at most 4,096 vertex splits per block, priority updates), the files Acrobat meets;
+    "single": a small base mesh and one block per mesh, a few percent smaller, a structure no SDK writes."""
     split_models: bool = True
     """Cut each base-mesh segment into sub-models of under 16,383 vertices under a group node, so face
     indices are arithmetic-coded; default on. Off writes large index arrays as plain 32-bit values."""

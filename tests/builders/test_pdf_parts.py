@@ -294,6 +294,27 @@ def test_large_progressive_segments_are_cut_into_pieces(monkeypatch):
         assert np.array_equal(drawn[np.lexsort(drawn.T[::-1])], _triangles(mesh.vertices, faces, model.step))
 
 
+@pytest.mark.parametrize("layout", ["sdk", "single"])
+def test_u3d_layout_setting_reaches_the_encoder(layout):
+    """u3d_layout "sdk" (default) writes priority updates and no base mesh for progressive segments;
+    "single" a base mesh per segment and no priority updates; both decode to the same faces."""
+    from u3d.blocks import read_blocks
+    from u3d.records import BaseMesh, PriorityUpdate
+
+    mesh = column_mesh(96, 60).with_(colors=None)
+    model = build_model3d(Lod("full", mesh, "original"), SEGMENTS, PdfSettings(u3d_layout=layout))
+    kinds = [type(rec) for rec, _ in read_blocks(model.data)]
+    assert (PriorityUpdate in kinds) == (layout == "sdk")
+    assert kinds.count(BaseMesh) == (0 if layout == "sdk" else len(SEGMENTS))
+    decoded = u3d.decode(model.data)
+    for segment, part in zip(SEGMENTS, model.parts):
+        found = decoded.meshes[decoded.models[part.node].resource]
+        assert (found.declaration.min_resolution == 0) == (layout == "sdk")
+        faces = mesh.faces[mesh.labels == segment.code]
+        assert np.array_equal(_triangles(found.positions, found.faces, model.step),
+                              _triangles(mesh.vertices, faces, model.step))
+
+
 def test_lengths_of_an_unknown_scale_say_units():
     from publisher.builders.pdf import prepare_document
 

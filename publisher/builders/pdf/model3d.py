@@ -8,8 +8,8 @@ the node's metadata. Colour is the level's texture (embedded as JPEG) or its ver
 quantised to ``colour_bits``; positions are snapped to a power-of-two grid; normals are left out
 unless asked for (viewers recompute them). With ``mesh_encoding = "progressive"`` the meshes u3d can
 write progressively (every mesh without normals, see :func:`u3d.build.writes_progressively`) are one
-model per segment (pieces under a group past ``PROGRESSIVE_PIECE_VERTICES``), coded as a base mesh
-plus vertex splits on that grid (UVs on u3d's 2^-14 grid).
+model per segment (pieces under a group past ``PROGRESSIVE_PIECE_VERTICES``), coded as vertex
+splits on that grid (UVs on u3d's 2^-14 grid), in the block layout ``u3d_layout``.
 
 Annotations become markers (:mod:`.markers`): a group ``annotations`` (metadata name "Annotations",
 a model-tree part the reader can hide) holding one small ball per annotation, named ``note-<id>``.
@@ -209,7 +209,7 @@ def build_model3d(lod: Lod, segments: tuple[Segment, ...], settings: PdfSettings
     nodes.extend(marker_nodes)
     scene = u3d.Scene(tuple(nodes), (shader, *marker_shaders), (material, *marker_materials), textures)
     try:
-        data = u3d.encode(scene, progressive=progressive)
+        data = u3d.encode(scene, progressive=progressive, layout=settings.u3d_layout)
     except u3d.U3DError as exc:
         raise StageError(f"level {lod.name!r}: U3D encoding failed: {exc}", where="pdf") from exc
     return Model3D(data, tuple(parts), lod, step, textured, settings.normals and mesh.normals is not None,
