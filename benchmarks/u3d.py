@@ -1,6 +1,6 @@
 """u3d encoder against pymeshlab's U3D export: speed, and Flate-compressed size.
 
-    .venv/bin/python benchmarks/u3d.py [--quick]
+    .venv/bin/python benchmarks/u3d.py [--quick] [--textured | --layout [--levels DIR]]
 
 Meshes: a synthetic 400k-face height field with normals and colours, and the shared scans in
 ../shared/data (read here with trimesh, not with publisher's ingest). pymeshlab runs in a child
@@ -25,6 +25,17 @@ normals, no texture image: only mesh bytes), as a base mesh (snapped to the same
 step) and progressive (positions on that step, UVs on u3d.Progressive's default uv_step, 2^-14,
 and on 2^-13), one model and cut into pieces as the PDF builder does; speeds of the base mesh
 and of the pieces, next to pymeshlab's save of the same mesh without UVs.
+
+Block layouts (``--layout`` for only this table): every mesh progressive (no normals; colours or
+UVs where the scan has them), on the PDF builder's "auto" step (the diagonal / 2^14 rounded down to
+a power of two), as one model and cut into pieces as the PDF builder does, in u3d.encode's two
+layouts: "single" (a base mesh of one root per component, one block per mesh, no priority
+updates: the encoder before the "sdk" layout) and "sdk" (the default: what the reference SDK's
+writer writes). Raw and zlib level 6 bytes, encode speed (best of 3), the number of progressive
+blocks, and whether our reader decodes the "sdk" file to the counts written. Meshes: the
+synthetic one, the shared scans and, with ``--levels DIR``, the *.ply levels of a built demo
+(its lods/ folder; each level one mesh, vertex colours, no segments). Then the block sequence of
+pymeshlab's file (the SDK's own writer) and of ours for the same meshes.
 """
 
 from __future__ import annotations
@@ -48,7 +59,7 @@ import u3d  # noqa: E402
 from u3d import layout  # noqa: E402
 from u3d.blocks import read_blocks  # noqa: E402
 from u3d.pieces import split_compact  # noqa: E402
-from u3d.records import MeshDeclaration, ModifierChain  # noqa: E402
+from u3d.records import BaseMesh, MeshDeclaration, ModifierChain, PriorityUpdate, ProgressiveMesh  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 
@@ -227,15 +238,130 @@ def measure(name: str, a: dict, tmp: Path, env: dict) -> tuple:
     sizes = {k: len(zlib.compress(v, 6)) for k, v in variants.items()}
     return name, m, seconds, pml, step, len(data), sizes, prog_seconds, pieces_seconds
 
+def auto_step(positions: np.ndarray) -> float:
+    """The PDF builder's position_step "auto": the diagonal / 2^14, rounded down to a power of two."""
+    p = np.asarray(positions, np.float64)
+    return float(2.0 ** np.floor(np.log2(np.linalg.norm(p.max(axis=0) - p.min(axis=0)) / 2**14)))
+
+
+def layout_meshes(quick: bool, levels: Path | None):
+    """(name, u3d.Mesh without normals) for the layout table."""
+    import trimesh
+
+    name, a = grid(200 if quick else 449)
+    yield name, u3d.Mesh(a["positions"], a["faces"], colors=a["colors"])
+    for name, rel in [("ankylosaurus", "ankylosaurus/ankylosaurus_mesh.ply"),
+                      ("nefertiti", "nefertiti/nefertiti-lowres.obj"),
+                      ("demosthenes", "demosthenes/demosthenes-low-res.obj")]:
+        if (SHARED / rel).exists():
+            _, a = scan(name, SHARED / rel)
+            yield name, u3d.Mesh(a["positions"], a["faces"], colors=a.get("colors"))
+    yield from textured_meshes()
+    for path in sorted(levels.glob("*.ply")) if levels else ():
+        m = trimesh.load(path, process=False, force="mesh")
+        colors = np.asarray(m.visual.vertex_colors, np.uint8) if m.visual.kind == "vertex" else None
+        yield f"demo {path.stem}", u3d.Mesh(np.asarray(m.vertices, np.float32), np.asarray(m.faces), colors=colors)
+
+
+def _layout_scene(mesh: u3d.Mesh, pieces: bool) -> u3d.Scene:
+    parts = split_compact(mesh) if pieces and mesh.n_positions > 0x3FFE else [mesh]
+    if pieces:
+        nodes = (u3d.Group("scan"),) + tuple(u3d.Model(f"scan-{i}", p, "s", parent="scan") for i, p in enumerate(parts))
+    else:
+        nodes = (u3d.Model("scan", mesh, "s"),)
+    return u3d.Scene(nodes, (u3d.Shader("s", "m", vertex_colors=mesh.colors is not None),), (u3d.Material("m"),))
+
+
+def _decodes(data: bytes, scene: u3d.Scene) -> bool:
+    """Our reader decodes every model to the position and face counts written."""
+    f = u3d.decode(data)
+    return all(f.mesh_of(m.name).counts["positions"] == m.mesh.n_positions
+               and f.mesh_of(m.name).counts["faces"] == m.mesh.n_faces
+               for m in scene.nodes if isinstance(m, u3d.Model))
+
+
+def layout_rows(quick: bool, levels: Path | None) -> None:
+    head = (f"{'mesh':22} {'vertices':>8} {'faces':>7} {'models':>6} | {'single raw':>10} {'sdk raw':>10} {'raw':>7}"
+            f" | {'single fl6':>10} {'sdk fl6':>10} {'fl6':>7} | {'single f/s':>10} {'sdk f/s':>10} | {'blocks':>6}"
+            f" {'decoded':>7}")
+    print(head)
+    for name, mesh in layout_meshes(quick, levels):
+        prog = u3d.Progressive(auto_step(mesh.positions))
+        for pieces in (False, True):
+            scene = _layout_scene(mesh, pieces)
+            models = sum(isinstance(n, u3d.Model) for n in scene.nodes)
+            if pieces and models == 1:
+                continue  # small enough to be one piece: the same as one model
+            out = {}
+            for which in ("single", "sdk"):
+                run = lambda scene=scene, prog=prog, which=which: u3d.encode(scene, progressive=prog, layout=which)  # noqa: E731
+                data = run()
+                out[which] = (len(data), len(zlib.compress(data, 6)), mesh.n_faces / best_time(run), data)
+            (r1, f1, s1, _), (r2, f2, s2, sdk) = out["single"], out["sdk"]
+            blocks = sum(isinstance(r, ProgressiveMesh) for r, _ in read_blocks(sdk))
+            label = f"{name} ({'pieces' if pieces else 'one'})"
+            print(f"{label:22} {mesh.n_positions:8d} {mesh.n_faces:7d} {models:6d} | {r1:10d} {r2:10d}"
+                  f" {100 * (r2 - r1) / r1:+6.2f}% | {f1:10d} {f2:10d} {100 * (f2 - f1) / f1:+6.2f}% |"
+                  f" {s1:10.0f} {s2:10.0f} | {blocks:6d} {'yes' if _decodes(sdk, scene) else 'NO':>7}")
+    print("raw / fl6: bytes of the whole U3D file, as written and after zlib level 6 (the PDF's Flate stream);"
+          " the % columns: sdk against single; f/s: faces encoded per second (best of 3, pieces on every core);"
+          " blocks: progressive continuation blocks in the sdk file; decoded: our reader gives every model's counts\n")
+
+
+def _sequence(data: bytes) -> str:
+    """The top-level blocks, one short word each: P<priority>, chain[...], base <positions>,
+    PM <updates>, or the block's kind."""
+    words = []
+    for rec, _ in read_blocks(data):
+        if isinstance(rec, PriorityUpdate):
+            words.append(f"P{rec.priority}")
+        elif isinstance(rec, ProgressiveMesh):
+            start, end = rec.start_resolution, rec.end_resolution
+            words.append(f"PM {start}..{end} ({end - start})")
+        elif isinstance(rec, BaseMesh):
+            words.append(f"base {len(rec.positions)}")
+        elif isinstance(rec, ModifierChain):
+            inner = [f"decl {b.min_resolution}..{b.max_resolution}" if isinstance(b, MeshDeclaration)
+                     else type(b).__name__ for b in rec.blocks]
+            words.append(f"chain[{', '.join(inner)}]")
+        else:
+            words.append(type(rec).__name__)
+    return ", ".join(words)
+
+
+def sequence_rows(quick: bool, tmp: Path, env: dict) -> None:
+    """pymeshlab's file and ours (the sdk layout, one model, geometry only) for the same meshes."""
+    name, a = grid(100)
+    meshes = [(f"{name.split()[0]} 10k", dict(positions=a["positions"], faces=a["faces"]))]
+    if (SHARED / "demosthenes/demosthenes-low-res.obj").exists():
+        _, d = scan("demosthenes", SHARED / "demosthenes/demosthenes-low-res.obj")
+        meshes.append(("demosthenes", dict(positions=d["positions"], faces=d["faces"])))
+    for name, a in meshes:
+        pml = pymeshlab_save(a, tmp, env)
+        theirs = (tmp / "pymeshlab.u3d").read_bytes() if pml else None
+        mesh = u3d.Mesh(a["positions"], a["faces"])
+        ours = u3d.encode(_layout_scene(mesh, False), progressive=u3d.Progressive(pml["step"] if pml else 1e-3))
+        print(f"{name}, {mesh.n_positions} vertices, {mesh.n_faces} faces")
+        print(f"  pymeshlab: {_sequence(theirs) if theirs else 'failed'}")
+        print(f"  ours:      {_sequence(ours)}")
+    print()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a 80k-face synthetic mesh instead of 400k")
     parser.add_argument("--textured", action="store_true", help="only the textured meshes' table")
+    parser.add_argument("--layout", action="store_true", help="only the block layouts' tables")
+    parser.add_argument("--levels", type=Path, help="a built demo's lods/ folder: its *.ply levels in the layout table")
     args = parser.parse_args()
     encode_arrays(grid(8)[1])  # compile the kernels outside the timings
     encode_arrays(grid(8)[1], normals=False, progressive=u3d.Progressive(0.01))
     tmp = Path(tempfile.mkdtemp(prefix="u3d-bench-"))
     env = locale_env(tmp)
+    if args.layout:
+        layout_rows(args.quick, args.levels)
+        sequence_rows(args.quick, tmp, env)
+        return
     textured_rows(tmp, env)
     if args.textured:
         return
