@@ -1,5 +1,6 @@
 """Text listing of a U3D file's blocks and their decoded fields (``python -m u3d dump FILE``),
-then what the whole file decodes to: each mesh at its full resolution, each texture's image.
+then the block sequence (one short line per block: priorities, resolution ranges), then what the
+whole file decodes to: each mesh at its full resolution, each texture's image.
 
 The summary comes from :func:`u3d.decode`, so a stream that does not decode (a damaged
 progressive continuation, a file without a header) ends the listing with its DecodeError."""
@@ -87,7 +88,8 @@ def block_sequence(data: bytes) -> list[str]:
 
 
 def summary_lines(data: bytes) -> Iterator[str]:
-    """What the file decodes to: one line per mesh (full resolution) and per texture.
+    """The block sequence (:func:`block_sequence`), then what the file decodes to: one line per
+    mesh (full resolution) and per texture.
 
     Raises :class:`u3d.DecodeError` when the file does not decode."""
     f = decode(data)
