@@ -203,3 +203,34 @@ def test_starter_builds_as_written(tmp_path):
     assert (tmp_path / "out" / "column_scan.pdf").is_file()
     assert (tmp_path / "out" / "column_scan.html").is_file()
     assert load_project(target).units == "unknown"
+
+
+def test_init_prints_its_plan_and_suggests_a_depth_that_fits(tmp_path, monkeypatch):
+    """On a machine too small for the density's depth, init writes the largest depth whose plan fits,
+    says why in the file and warns; on a roomy one it writes the density's depth with its plan."""
+    import publisher.plan as plan
+    from publisher.ingest import read_scan, write_ply
+    from publisher.inspect import inspect_scan
+    from publisher.starter import expected_faces, starter_toml
+    from publisher.synthetic import fluted_column
+
+    small_column_ply = tmp_path / "column.ply"
+    small_column_ply.write_bytes(write_ply(fluted_column(160_000)))  # the density's depth 9: 8 is below it
+    scan = read_scan(small_column_ply)
+    facts = inspect_scan(scan)
+    extent = max(hi - lo for lo, hi in zip(facts.bounds_min, facts.bounds_max))
+    depth = suggest_depth(extent, facts.point_spacing)
+    faces = expected_faces(scan.mesh, depth)
+    held = plan.held_bytes(scan.mesh)
+    peaks = {d: plan.estimate(plan.cloud_workload(scan.mesh.vertices, held, d, faces // 4 ** (depth - d)), 1).peak_bytes
+             for d in (depth - 1, depth)}
+    assert peaks[depth - 1] < peaks[depth]  # the calibration grows with the work
+    roomy = starter_toml(facts, small_column_ply, tmp_path / "a.toml", scan)
+    assert f"\ndepth = {depth}\n" in roomy and f"#   depth {depth}: " in roomy and "at most" in roomy
+    # a machine whose 75 % lies between the two plans' peaks
+    monkeypatch.setattr(plan, "machine_memory", lambda: int((peaks[depth - 1] + peaks[depth]) / 2 / 0.75))
+    with pytest.warns(UserWarning, match=f"Poisson depth {depth} would need"):
+        tight = starter_toml(facts, small_column_ply, tmp_path / "b.toml", scan)
+    assert f"\ndepth = {depth - 1}\n" in tight
+    assert f"depth {depth} (the density's) needs about" in tight and f"depth {depth - 1}, suggested" in tight
+    project_from_dict(tomllib.loads(tight), source=tmp_path / "b.toml", base_dir=tmp_path)
