@@ -28,7 +28,8 @@ from pathlib import Path
 from . import __version__
 from .errors import ConfigError, ExitStatus, PublisherError
 
-__all__ = ["BuildOptions", "BatchItem", "BatchResult", "find_projects", "is_current", "build_one", "build_all"]
+__all__ = ["BuildOptions", "BatchItem", "BatchResult", "find_projects", "is_current", "build_one", "build_all",
+           "dask_client"]
 
 
 @dataclass(frozen=True)
@@ -246,17 +247,25 @@ def build_all(folder: Path, out: Path, *, workers: int | None = None, scheduler:
     return BatchResult(str(folder), str(out), sorted(items, key=lambda i: i.name), scheduler)
 
 
-def _on_dask(scheduler: str, jobs, report) -> list[BatchItem]:
-    """The builds as tasks on a Dask distributed cluster (one task per object, retried never)."""
+def dask_client(scheduler: str):
+    """A ``distributed.Client`` connected to the scheduler at ``scheduler`` (not the default client);
+    a :class:`ConfigError` naming ``--scheduler`` when the package is missing or nothing answers."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:  # pragma: no cover - a declared dependency
         raise ConfigError("needs the cluster extra (pip install 'heritage-publisher[cluster]')",
                           where="--scheduler") from None
     try:
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        return Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError) as exc:
         raise ConfigError(f"cannot reach the Dask scheduler: {exc}", where="--scheduler") from None
+
+
+def _on_dask(scheduler: str, jobs, report) -> list[BatchItem]:
+    """The builds as tasks on a Dask distributed cluster (one task per object, retried never)."""
+    client = dask_client(scheduler)
+    from distributed import as_completed
+
     items: list[BatchItem] = []
     try:
         futures = [client.submit(build_one, *job, key=f"publisher-build-{job[0]}-{time.time_ns()}", pure=False)

@@ -87,7 +87,8 @@ def cmd_build(args, env: Environment):
     from .pipeline import build
 
     project = load_project(args.project).with_overrides(
-        threads=args.threads, pdf_engine=args.pdf_engine, budget=args.budget, bag=args.bag)
+        threads=args.threads, pdf_engine=args.pdf_engine, budget=args.budget, bag=args.bag,
+        scheduler=args.scheduler)
     _check_output(args.output, [Path(args.project), *project.input_paths()])
     result = build(project, args.output, env.display(args.quiet, args.json), project_path=str(args.project))
     if not args.json:
@@ -265,6 +266,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", metavar="SIZE", default=None,
                    help="largest e-mail zip, e.g. 10MB (overrides budget.email): chooses the level and texture size")
     p.add_argument("--bag", action="store_true", help="write the output as a BagIt bag (outputs.bag)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="reconstruct the tiles on a Dask distributed cluster (e.g. tcp://host:8786)")
     p.set_defaults(func=cmd_build)
 
     p = sub.add_parser("build-all", parents=[common], help="build every project of a folder, in parallel")

@@ -230,6 +230,17 @@ class ReconstructionSettings(_Section):
     threads: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
     """Threads for Poisson (default: every core). The surface is the same for any count; fewer threads
     leave cores to other work."""
+    tiles: float | Literal["off", "auto"] = "auto"
+    """Cut the cloud into cubic tiles of this edge length (scan units), reconstructed one by one and
+    stitched; "off" never; "auto" (default) only for clouds too large to reconstruct at once. Smaller
+    tiles need less memory per task and spread over more workers; each adds a seam."""
+    tile_overlap: float = Field(8.0, ge=2, le=64)
+    """Margin around each tile, in Poisson cells, whose points the tile also reconstructs; default 8.
+    Wider makes the surfaces at the seams agree more closely, at the cost of points computed twice."""
+    scheduler: str | None = Field(None, exclude=True)
+    """Address of a Dask distributed scheduler that reconstructs the tiles (``publisher build
+    --scheduler``); default none: a local pool of ``threads`` processes. Not recorded (the surface is
+    the same)."""
 
     @field_validator("depth", mode="wrap")
     @classmethod
@@ -237,6 +248,15 @@ class ReconstructionSettings(_Section):
         if value != "auto" and (isinstance(value, bool) or not isinstance(value, int) or not 5 <= value <= 16):
             raise ValueError('an octree depth from 5 to 16, or "auto"')
         return value
+
+    @field_validator("tiles", mode="wrap")
+    @classmethod
+    def _tiles(cls, value, handler):
+        if value in ("off", "auto"):
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < float("inf"):
+            raise ValueError('a tile edge length (a positive number), "auto" or "off"')
+        return float(value)
 
     @model_validator(mode="after")
     def _depths(self) -> ReconstructionSettings:
@@ -1249,15 +1269,18 @@ class Project(_Section):
         return [(self.base_dir / item.path) for item in self.inputs]
 
     def with_overrides(self, *, threads: int | None = None, pdf_engine: str | None = None,
-                       budget: str | int | None = None, bag: bool = False) -> Project:
+                       budget: str | int | None = None, bag: bool = False,
+                       scheduler: str | None = None) -> Project:
         """This project with the command line's overrides (None or False: the file's own setting):
-        ``reconstruct.threads``, ``pdf.engine``, ``budget.email`` and ``outputs.bag``. Every check of
+        ``reconstruct.threads``, ``pdf.engine``, ``budget.email``, ``outputs.bag`` and
+        ``reconstruct.scheduler``. Every check of
         the file runs again; a bad value is a :class:`ConfigError` naming its flag."""
         sections = {name: getattr(self, name) for name in type(self).model_fields}
         changes = (("--threads", "reconstruct", "threads", threads),
                    ("--pdf-engine", "pdf", "engine", pdf_engine),
                    ("--budget", "budget", "email", budget),
-                   ("--bag", "outputs", "bag", bag or None))
+                   ("--bag", "outputs", "bag", bag or None),
+                   ("--scheduler", "reconstruct", "scheduler", scheduler))
         given = [(flag, name, key, value) for flag, name, key, value in changes if value is not None]
         for flag, name, key, value in given:
             section = sections[name]

@@ -22,6 +22,7 @@ from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, 
 from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
+from .tiles import tile_size_for, tiled_surface
 
 __all__ = ["ReconstructionReport", "reconstruct", "estimate_normals", "poisson", "trim",
            "transfer_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
@@ -47,6 +48,8 @@ class ReconstructionReport:
     far_area_fraction : share of the final surface area farther than 2 % of the diagonal from every point
     refine_neighbours / refine_median_move : points per fit of the refinement onto the cloud (0: none) and
         the median length a vertex moved
+    tiles / tile_size : tiles reconstructed apart and stitched, and their edge length (0: the cloud whole;
+        :mod:`.tiles`); poisson_faces then counts each tile's faces in its core
     """
 
     points: int
@@ -59,6 +62,8 @@ class ReconstructionReport:
     far_area_fraction: float
     refine_neighbours: int = 0
     refine_median_move: float = 0.0
+    tiles: int = 0
+    tile_size: float = 0.0
 
 
 def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int = 20_000) -> float:
@@ -105,6 +110,7 @@ def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int =
         normals = None if cloud.normals is None else cloud.normals[keep]
         cloud = Mesh(cloud.vertices[keep], normals=normals)
     trial = settings.model_copy(update={"depth": depth - levels, "min_points": 4, "refine_neighbours": 0,
+                                        "tiles": "off",
                                         "full_depth": min(settings.full_depth, depth - levels)})
     surface, _ = reconstruct(cloud.with_(colors=None), trial)
     return surface.n_faces * 4 ** levels
@@ -119,14 +125,16 @@ def _needs_normals(cloud: Mesh, settings: Reconstruction) -> bool:
     return True
 
 
-def _oriented_normals(vertices: np.ndarray, neighbours: int, smoothing: int) -> np.ndarray:
+def _oriented_normals(vertices: np.ndarray, neighbours: int, smoothing: int,
+                      centre: np.ndarray | None = None) -> np.ndarray:
     """(n, 3) float32 unit normals of the points (n, 3) float64: MeshLab's PCA estimate, oriented
     consistently by its propagation, the whole field flipped if most normals point towards the centroid
-    (objects are scanned from outside)."""
+    (objects are scanned from outside), or towards ``centre`` (3,) when given (a tile: the whole cloud's)."""
     ms = meshset(Mesh(vertices=vertices))
     ms.compute_normal_for_point_clouds(k=neighbours, smoothiter=smoothing)
     normals = ms.current_mesh().vertex_normal_matrix()
-    outward = np.einsum("ij,ij->i", normals, vertices - vertices.mean(axis=0))
+    centre = vertices.mean(axis=0) if centre is None else centre
+    outward = np.einsum("ij,ij->i", normals, vertices - centre)
     if np.count_nonzero(outward < 0) > len(outward) / 2:
         normals = -normals
     length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -149,14 +157,15 @@ a time to be worth the child's start."""
 
 
 def _poisson_arrays(vertices: np.ndarray, normals: np.ndarray, depth: int, full_depth: int,
-                    samples_per_node: float, point_weight: float, threads: int) -> tuple[np.ndarray, np.ndarray]:
+                    samples_per_node: float, point_weight: float, threads: int,
+                    scale: float = 1.1) -> tuple[np.ndarray, np.ndarray]:
     """(vertices (v, 3) float64, faces (f, 3) int32) of MeshLab's screened Poisson surface of the
-    oriented points."""
+    oriented points; ``scale`` the cube's side over the points' largest extent (MeshLab's default)."""
     ms = meshset(Mesh(vertices=vertices, normals=normals))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
             depth=depth, fulldepth=full_depth, samplespernode=samples_per_node, pointweight=point_weight,
-            preclean=True, threads=threads)
+            scale=scale, preclean=True, threads=threads)
     except pymeshlab.PyMeshLabException as exc:
         raise StageError(f"screened Poisson failed: {exc}", where="reconstruct") from None
     surface = from_pymeshlab(ms.current_mesh(), colors=False, labels=False)
@@ -333,21 +342,29 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
                          f"(at least {settings.min_points} needed)", where="vertices")
     tree = cKDTree(cloud.vertices)
     spacing = point_spacing(cloud.vertices, tree)
+    extent = float(np.ptp(cloud.vertices, axis=0).max())
     depth = settings.depth
     if depth == "auto":
-        depth = depth_for_density(float(np.ptp(cloud.vertices, axis=0).max()), spacing)
-    cloud, normals_origin, surface = oriented_surface(cloud, settings, depth)
-    move = 0.0
-    if settings.refine_neighbours:
-        surface, move = refine_onto_cloud(surface, cloud.vertices, tree, spacing, settings.refine_neighbours)
+        depth = depth_for_density(extent, spacing)
     diagonal = cloud.diagonal()
     # the accepted distance follows the local density (sparse areas are not holed), between the
     # median spacing and three times it, and never more than trim_max_fraction of the diagonal
     local = np.clip(local_spacing(cloud.vertices, tree), spacing, 3 * spacing)
     threshold = np.minimum(settings.trim_spacing_factor * local, settings.trim_max_fraction * diagonal)
     distance = float(np.median(threshold))
-    poisson_faces = surface.n_faces
-    if settings.trim:
+    tiling = None
+    size = tile_size_for(cloud.n_vertices, extent, settings)
+    if size is None:
+        cloud, normals_origin, surface = oriented_surface(cloud, settings, depth)
+    else:  # trimmed in each tile, stitched
+        estimate = _needs_normals(cloud, settings)
+        normals_origin = "estimated" if estimate else "kept"
+        surface, tiling = tiled_surface(cloud, settings, depth, size, threshold if settings.trim else None, estimate)
+    move = 0.0
+    if settings.refine_neighbours:
+        surface, move = refine_onto_cloud(surface, cloud.vertices, tree, spacing, settings.refine_neighbours)
+    poisson_faces = surface.n_faces if tiling is None else tiling.poisson_faces
+    if settings.trim and tiling is None:
         surface = trim(surface, tree, threshold, settings.min_component_fraction)
     surface = transfer_colours(surface, cloud)
     report = ReconstructionReport(
@@ -355,5 +372,6 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
         trim_distance=distance if settings.trim else float("inf"), poisson_faces=poisson_faces,
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal),
-        refine_neighbours=settings.refine_neighbours, refine_median_move=move)
+        refine_neighbours=settings.refine_neighbours, refine_median_move=move,
+        tiles=0 if tiling is None else tiling.tiles, tile_size=0.0 if tiling is None else tiling.size)
     return surface, report
