@@ -295,8 +295,6 @@ def _on_dask(tasks: list[TileTask], scheduler: str) -> list[TileSurface]:
     from ..batch import dask_client
 
     client = dask_client(scheduler)
-    from distributed import as_completed as completed
-
     futures = []
     try:
         stamp = time.time_ns()
@@ -304,7 +302,7 @@ def _on_dask(tasks: list[TileTask], scheduler: str) -> list[TileSurface]:
             [data] = client.scatter([task], hash=False)
             key = "publisher-tile-{}-{}-{}-{}".format(*task.index, stamp)
             futures.append(client.submit(reconstruct_tile, data, key=key, pure=False))
-        return [future.result() for future in completed(futures)]
+        return client.gather(futures)
     except BaseException:
         client.cancel(futures)
         raise
@@ -313,8 +311,8 @@ def _on_dask(tasks: list[TileTask], scheduler: str) -> list[TileSurface]:
 
 
 def run_tasks(tasks: list[TileTask], workers: int, scheduler: str | None = None) -> list[TileSurface]:
-    """Every task's result, in the order they finish: on the Dask cluster at ``scheduler``, else in a
-    local pool of ``workers`` processes. The largest tiles are submitted first."""
+    """Every task's result (in the order they finish in the pool): on the Dask cluster at ``scheduler``,
+    else in a local pool of ``workers`` processes. The largest tiles are submitted first."""
     if not tasks:
         return []
     tasks = sorted(tasks, key=lambda task: (-len(task.points), task.index))

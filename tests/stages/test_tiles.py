@@ -1,0 +1,164 @@
+"""Tiled reconstruction: the stitched surface is the whole one within the noise, closed at the seams,
+the same whatever the workers, the order tasks finish or the engine (a process pool or Dask)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from publisher.config import ReconstructionSettings as Reconstruction
+from publisher.config import project_from_dict
+from publisher.errors import ConfigError
+from publisher.stages import tiles as T
+from publisher.stages.qa import deviation
+from publisher.stages.reconstruct import local_spacing, point_spacing, reconstruct
+from publisher.synthetic import fluted_column
+
+DEPTH = 8
+SIZE = 0.8     # 2 x 2 x 4 tiles over the 3 m column: vertical planes through its axis, horizontal cuts
+NOISE = 0.0015  # the generator's noise (metres)
+
+
+@pytest.fixture(scope="module")
+def cloud():
+    return fluted_column(50_000)
+
+
+@pytest.fixture(scope="module")
+def whole(cloud):
+    return reconstruct(cloud, Reconstruction(depth=DEPTH, threads=1, tiles="off"))
+
+
+@pytest.fixture(scope="module")
+def tiled(cloud):
+    return reconstruct(cloud, Reconstruction(depth=DEPTH, threads=2, tiles=SIZE))
+
+
+@pytest.fixture(scope="module")
+def grid(cloud):
+    return T.tile_grid(cloud.vertices, SIZE)
+
+
+@pytest.fixture(scope="module")
+def cell(cloud):
+    return T.POISSON_SCALE * float(np.ptp(cloud.vertices, axis=0).max()) / 2 ** DEPTH
+
+
+@pytest.fixture(scope="module")
+def tasks(cloud, grid):
+    tree = cKDTree(cloud.vertices)
+    spacing = point_spacing(cloud.vertices, tree)
+    threshold = np.minimum(4 * np.clip(local_spacing(cloud.vertices, tree), spacing, 3 * spacing),
+                           0.01 * cloud.diagonal())
+    return T.tile_tasks(cloud, grid, Reconstruction(depth=DEPTH, threads=1), DEPTH, threshold, False, 1)
+
+
+@pytest.fixture(scope="module")
+def on_two(tasks):
+    return T.run_tasks(tasks, 2)
+
+
+def _same(a, b):
+    return np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+
+
+def test_the_tiled_surface_is_the_whole_one_within_the_noise(tiled, whole):
+    (surface, report), (full, _) = tiled, whole
+    there, back = deviation(surface, full), deviation(full, surface)
+    assert there.mean < NOISE and back.mean < NOISE, (there, back)
+    assert report.tiles == 16 and report.tile_size == SIZE
+    assert report.far_area_fraction < 0.01
+
+
+def _boundary(mesh):
+    edges = np.sort(np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]]), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    return unique[counts == 1]
+
+
+def _near_planes(mesh, edges, grid, distance):
+    near = np.zeros(len(edges), bool)
+    for axis, value in grid.interior_planes():
+        near |= np.all(np.abs(mesh.vertices[edges, axis] - value) <= distance, axis=1)
+    return edges[near]
+
+
+def test_no_crack_at_the_tile_borders(tiled, whole, grid, cell):
+    """Every boundary edge of the stitched surface at a tile plane is a border of the scan: the whole
+    surface has a border within a few cells of it."""
+    surface, full = tiled[0], whole[0]
+    at_seams = _near_planes(surface, _boundary(surface), grid, cell)
+    scan_border = cKDTree(full.vertices[np.unique(_boundary(full))])
+    distance, _ = scan_border.query(surface.vertices[at_seams].mean(axis=1))
+    assert (distance < 4 * cell).all(), np.sort(distance)[-5:] / cell
+    assert T.seam_boundary_edges(surface, grid, cell) == len(at_seams)
+
+
+def test_clipped_tiles_alone_would_crack(on_two, grid, cell):
+    """The check above can fail: the tiles put together without their strips leave the planes open."""
+    from publisher.model import Mesh
+
+    tiles = sorted((t for t in on_two if len(t.faces)), key=lambda t: t.index)
+    offsets = np.cumsum([0] + [len(t.vertices) for t in tiles])
+    loose = Mesh(np.concatenate([t.vertices for t in tiles]),
+                 np.concatenate([t.faces + o for t, o in zip(tiles, offsets)]))
+    stitched = T.stitch(on_two, grid, T.SEAM_TOLERANCE * cell)
+    assert len(_near_planes(loose, _boundary(loose), grid, cell)) > 10 * T.seam_boundary_edges(stitched, grid, cell)
+
+
+def test_the_same_surface_with_one_or_two_workers_and_in_any_order(tasks, on_two, grid, cell):
+    tolerance = T.SEAM_TOLERANCE * cell
+    two = T.stitch(on_two, grid, tolerance)
+    one = T.run_tasks(tasks, 1)
+    assert _same(T.stitch(one, grid, tolerance), two)
+    assert _same(T.stitch(list(reversed(one)), grid, tolerance), two)
+
+
+def test_the_same_surface_on_a_dask_cluster(tasks, on_two, grid, cell):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster:
+        on_dask = T.run_tasks(tasks, 1, scheduler=cluster.scheduler_address)
+    tolerance = T.SEAM_TOLERANCE * cell
+    assert _same(T.stitch(on_dask, grid, tolerance), T.stitch(on_two, grid, tolerance))
+
+
+def test_each_tile_has_the_whole_clouds_cell_size(tasks, cell):
+    for task in tasks:
+        extent = float(np.ptp(task.points, axis=0).max())
+        assert task.scale * extent / 2 ** task.depth == pytest.approx(cell, rel=1e-12)
+        assert T.POISSON_SCALE <= task.scale < 2 * T.POISSON_SCALE
+
+
+def test_auto_tiles_only_clouds_larger_than_a_tile():
+    settings = Reconstruction()
+    assert settings.tiles == "auto"
+    assert T.tile_size_for(T.TILE_POINTS, 3.0, settings) is None
+    size = T.tile_size_for(4 * T.TILE_POINTS, 3.0, settings)
+    assert size == pytest.approx(1.5)
+    assert T.tile_size_for(10 * T.TILE_POINTS, 3.0, Reconstruction(tiles="off")) is None
+    assert T.tile_size_for(1000, 3.0, Reconstruction(tiles=0.5)) == 0.5
+    assert T.tile_size_for(1000, 3.0, Reconstruction(tiles=5)) is None   # one tile: the cloud whole
+
+
+@pytest.mark.parametrize("value", ["big", 0, -2.5, True])
+def test_a_bad_tiles_value_is_a_one_line_error_naming_the_field(tmp_path, value):
+    with pytest.raises(ConfigError) as caught:
+        project_from_dict({"object": {"title": "t", "identifier": "t", "licence": "CC0-1.0"},
+                           "inputs": [{"path": "scan.ply"}], "reconstruct": {"tiles": value}},
+                          source=tmp_path / "publisher.toml")
+    message = str(caught.value)
+    assert "\n" not in message
+    assert re.match(re.escape(f"{tmp_path / 'publisher.toml'}: reconstruct.tiles: "), message), message
+    assert '"auto" or "off"' in message
+
+
+def test_the_scheduler_is_a_command_line_override_and_not_recorded(tmp_path):
+    project = project_from_dict({"object": {"title": "t", "identifier": "t", "licence": "CC0-1.0"},
+                                 "inputs": [{"path": "scan.ply"}]}, source=tmp_path / "publisher.toml")
+    changed = project.with_overrides(scheduler="tcp://127.0.0.1:8786")
+    assert changed.reconstruct.scheduler == "tcp://127.0.0.1:8786"
+    assert "scheduler" not in changed.model_dump()["reconstruct"]
