@@ -10,9 +10,11 @@ near the end of a tile's points lies in the margin, which the clip discards.
 
 Stitching (:func:`stitch`): the clip leaves each tile's border on a tile plane as polylines lying
 exactly in that plane; two neighbouring tiles' polylines are two reconstructions of the same curve, a
-fraction of a cell apart. Each of one tile's chains is paired with the neighbour's nearest chain and the
-thin strip between them is filled by a ladder of triangles (at each step the shorter of the two
-candidate rungs, oriented as both tiles' faces). Where four tiles meet along a grid line, each tile's
+fraction of a cell apart. Each run of one tile's chain whose vertices are nearest to one chain of the
+neighbour is paired with that chain's stretch between the vertices nearest the run's ends, and the thin
+strip between them is filled by a ladder of triangles (at each step the shorter of the two candidate
+rungs, oriented as both tiles' faces; where MeshLab's normal propagation oriented a piece of one tile
+the other way, the strip is closed all the same). Where four tiles meet along a grid line, each tile's
 border ends in a vertex on that line; those vertices (within the pairing tolerance) are welded into one,
 which closes the last gap. The refinement onto the cloud (:mod:`.refine`) then moves the vertices on
 either side of a seam onto the same local fits. Borders of the scan itself stay borders.
@@ -154,6 +156,12 @@ def _tile_depth(cell: float, extent: float) -> tuple[int, float]:
     return depth, cell * 2 ** depth / extent
 
 
+def _full_depth(settings: Reconstruction, depth: int, tile_depth: int) -> int:
+    """The tile's complete octree depth whose cells are the whole cloud's complete cells (at least 2)."""
+    whole = min(settings.full_depth, depth)
+    return max(2, min(tile_depth, whole - (depth - tile_depth)))
+
+
 def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int, threshold: np.ndarray | None,
                keep_normals: bool, threads: int) -> list[TileTask]:
     """The tasks of the tiles that hold at least ``settings.min_points`` points, in grid order.
@@ -177,7 +185,7 @@ def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int, th
             index=tuple(int(i) for i in index), points=mine,
             normals=cloud.normals[inside] if keep_normals else None,
             threshold=None if threshold is None else threshold[inside], core_lo=lo, core_hi=hi, centre=centre,
-            depth=tile_depth, scale=scale, full_depth=min(settings.full_depth, tile_depth),
+            depth=tile_depth, scale=scale, full_depth=_full_depth(settings, depth, tile_depth),
             samples_per_node=settings.samples_per_node, point_weight=settings.point_weight,
             normal_neighbours=settings.normal_neighbours, normal_smoothing=settings.normal_smoothing,
             threads=threads))
@@ -375,6 +383,15 @@ def _runs(labels: np.ndarray) -> list[tuple[int, int]]:
     return [(int(a), int(b) - 1) for a, b in zip(bounds[:-1], bounds[1:]) if labels[a] >= 0 and b - a >= 2]
 
 
+def _reach(chain: np.ndarray, at: int, step: int, point: np.ndarray, positions: np.ndarray,
+           tolerance: float) -> int:
+    """The farthest index from ``at`` in direction ``step`` up to which ``chain``'s vertices all lie
+    within ``tolerance`` of ``point``."""
+    while 0 <= at + step < len(chain) and np.sum((positions[chain[at + step]] - point) ** 2) <= tolerance ** 2:
+        at += step
+    return at
+
+
 def _zip(a_chains, b_chains, positions: np.ndarray, tolerance: float) -> list[tuple[int, int, int]]:
     """The strips between the chains of one tile and its neighbour's on their common plane.
 
@@ -406,6 +423,11 @@ def _zip(a_chains, b_chains, positions: np.ndarray, tolerance: float) -> list[tu
         for first, last in _runs(labels):
             b, b_closed = b_chains[labels[first]]
             i, j = at[first], at[last]      # b runs backwards: i is at or after j
+            if i >= j and not b_closed:    # where a's border leaves the plane, the rest of b's if near
+                if first == 0 and not a_closed:
+                    i = _reach(b, i, +1, positions[a[0]], positions, tolerance)
+                if last == len(a) - 1 and not a_closed:
+                    j = _reach(b, j, -1, positions[a[-1]], positions, tolerance)
             if i >= j:
                 stretch = b[j:i + 1][::-1]
             elif b_closed:

@@ -1,0 +1,132 @@
+"""Tiled against whole reconstruction of one generated column, side by side in one run.
+
+The cloud (the sample column generator, ``--points``, default 1,000,000) is reconstructed three ways,
+each in a process of its own so that its peak memory is its own: whole (``tiles = "off"``, Poisson with
+``--threads`` threads), tiled in a local process pool of ``--workers`` processes, and tiled on a Dask
+``LocalCluster`` of ``--workers`` worker processes of one thread. For each: wall time, peak resident
+memory of the run's own process and of its largest child (the Poisson child, a pool or Dask worker),
+faces, the tiles; for the tiled runs the mean and RMS distance to the whole surface (both ways, MeshLab's
+Hausdorff sampling: publisher.stages.qa.deviation) and the boundary edges within one Poisson cell of a
+tile plane, beside the whole surface's count there (borders of the scan crossing the planes).
+
+Usage: python benchmarks/tiles.py [--points N] [--size S] [--depth D|auto] [--threads T] [--workers W]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
+
+from publisher.config import ReconstructionSettings as Reconstruction  # noqa: E402
+from publisher.model import Mesh  # noqa: E402
+from publisher.synthetic import fluted_column  # noqa: E402
+
+KINDS = ("whole", "pool", "dask")
+
+
+def _peaks() -> tuple[float, float]:
+    """(this process's, its largest waited-for child's) peak resident memory, GiB."""
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return own / 2**20, child / 2**20
+
+
+def run_one(args) -> None:
+    """One reconstruction (``--kind``), its mesh saved to ``--mesh``, its figures printed as JSON."""
+    from publisher.stages.reconstruct import reconstruct
+
+    cloud = fluted_column(args.points)
+    depth = args.depth if args.depth == "auto" else int(args.depth)
+    start = time.perf_counter()
+    if args.kind == "whole":
+        surface, report = reconstruct(cloud, Reconstruction(depth=depth, threads=args.threads, tiles="off"))
+    elif args.kind == "pool":
+        surface, report = reconstruct(cloud, Reconstruction(depth=depth, threads=args.workers, tiles=args.size))
+    else:
+        import distributed
+
+        with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                      dashboard_address=None, silence_logs=50) as cluster:
+            settings = Reconstruction(depth=depth, threads=args.workers, tiles=args.size,
+                                      scheduler=cluster.scheduler_address)
+            surface, report = reconstruct(cloud, settings)
+    seconds = time.perf_counter() - start
+    np.savez(args.mesh, vertices=surface.vertices, faces=surface.faces)
+    own, child = _peaks()
+    print(json.dumps({"kind": args.kind, "seconds": seconds, "own_gib": own, "child_gib": child,
+                      "faces": surface.n_faces, "tiles": report.tiles, "depth": report.depth}))
+
+
+def _load(path: Path) -> Mesh:
+    data = np.load(path)
+    return Mesh(vertices=data["vertices"], faces=data["faces"])
+
+
+def compare(args) -> None:
+    from publisher.stages.qa import deviation
+    from publisher.stages.tiles import POISSON_SCALE, seam_boundary_edges, tile_grid
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="tiles-bench-") as folder:
+        for kind in KINDS:
+            mesh = Path(folder) / f"{kind}.npz"
+            command = [sys.executable, __file__, "--one", "--kind", kind, "--mesh", str(mesh),
+                       "--points", str(args.points), "--size", str(args.size), "--depth", str(args.depth),
+                       "--threads", str(args.threads), "--workers", str(args.workers)]
+            out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+            rows.append(json.loads(out.strip().splitlines()[-1]))
+            rows[-1]["mesh"] = _load(mesh)
+            print(f"  {kind}: {rows[-1]['seconds']:.1f} s", file=sys.stderr, flush=True)
+    cloud = fluted_column(args.points)
+    grid = tile_grid(cloud.vertices, args.size)
+    cell = POISSON_SCALE * float(np.ptp(cloud.vertices, axis=0).max()) / 2 ** rows[0]["depth"]
+    whole = rows[0]["mesh"]
+    print(f"\n{args.points:,} points, depth {rows[0]['depth']} (cell {1000 * cell:.2f} mm), tiles of "
+          f"{args.size:g} ({'x'.join(map(str, grid.counts))} grid), whole with {args.threads} threads, "
+          f"tiled with {args.workers} workers\n")
+    print("| run | time s | peak GiB (own) | peak GiB (largest child) | faces | tiles | mean mm | RMS mm "
+          "| mean mm (whole to tiled) | boundary edges at tile planes |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for row in rows:
+        mesh = row["mesh"]
+        if row["kind"] == "whole":
+            there = back = None
+        else:
+            there, back = deviation(mesh, whole), deviation(whole, mesh)
+        mean, rms, mean_back = ("", "", "") if there is None else \
+            (f"{1000 * there.mean:.3f}", f"{1000 * there.rms:.3f}", f"{1000 * back.mean:.3f}")
+        print(f"| {row['kind']} | {row['seconds']:.1f} | {row['own_gib']:.2f} | {row['child_gib']:.2f} | "
+              f"{row['faces']:,} | {row['tiles']} | {mean} | {rms} | {mean_back} | "
+              f"{seam_boundary_edges(mesh, grid, cell)} |")
+    same = np.array_equal(rows[1]["mesh"].vertices, rows[2]["mesh"].vertices) and \
+        np.array_equal(rows[1]["mesh"].faces, rows[2]["mesh"].faces)
+    print(f"\npool and Dask surfaces identical: {same}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--points", type=int, default=1_000_000)
+    parser.add_argument("--size", type=float, default=0.8, help="tile edge length, metres (default 0.8)")
+    parser.add_argument("--depth", default="auto")
+    parser.add_argument("--threads", type=int, default=2, help="Poisson threads of the whole run")
+    parser.add_argument("--workers", type=int, default=2, help="pool processes / Dask workers")
+    parser.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--kind", choices=KINDS, help=argparse.SUPPRESS)
+    parser.add_argument("--mesh", type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    (run_one if args.one else compare)(args)
+
+
+if __name__ == "__main__":
+    main()
