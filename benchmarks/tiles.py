@@ -58,9 +58,8 @@ def run_one(args) -> None:
 
         with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                                       dashboard_address=None, silence_logs=50) as cluster:
-            settings = Reconstruction(depth=depth, threads=args.workers, tiles=args.size,
-                                      scheduler=cluster.scheduler_address)
-            surface, report = reconstruct(cloud, settings)
+            settings = Reconstruction(depth=depth, threads=args.workers, tiles=args.size)
+            surface, report = reconstruct(cloud, settings, scheduler=cluster.scheduler_address)
     seconds = time.perf_counter() - start
     np.savez(args.mesh, vertices=surface.vertices, faces=surface.faces)
     own, child = _peaks()

@@ -87,10 +87,10 @@ def cmd_build(args, env: Environment):
     from .pipeline import build
 
     project = load_project(args.project).with_overrides(
-        threads=args.threads, pdf_engine=args.pdf_engine, budget=args.budget, bag=args.bag,
-        scheduler=args.scheduler)
+        threads=args.threads, pdf_engine=args.pdf_engine, budget=args.budget, bag=args.bag)
     _check_output(args.output, [Path(args.project), *project.input_paths()])
-    result = build(project, args.output, env.display(args.quiet, args.json), project_path=str(args.project))
+    result = build(project, args.output, env.display(args.quiet, args.json), project_path=str(args.project),
+                   scheduler=args.scheduler)
     if not args.json:
         print(f"built {result.output}: {len(result.files)} files", file=env.stdout)
         if result.reconstruction:

@@ -237,10 +237,6 @@ class ReconstructionSettings(_Section):
     tile_overlap: float = Field(8.0, ge=2, le=64)
     """Margin around each tile, in Poisson cells, whose points the tile also reconstructs; default 8.
     Wider makes the surfaces at the seams agree more closely, at the cost of points computed twice."""
-    scheduler: str | None = Field(None, exclude=True)
-    """Address of a Dask distributed scheduler that reconstructs the tiles (``publisher build
-    --scheduler``); default none: a local pool of ``threads`` processes. Not recorded (the surface is
-    the same)."""
 
     @field_validator("depth", mode="wrap")
     @classmethod
@@ -1269,18 +1265,15 @@ class Project(_Section):
         return [(self.base_dir / item.path) for item in self.inputs]
 
     def with_overrides(self, *, threads: int | None = None, pdf_engine: str | None = None,
-                       budget: str | int | None = None, bag: bool = False,
-                       scheduler: str | None = None) -> Project:
+                       budget: str | int | None = None, bag: bool = False) -> Project:
         """This project with the command line's overrides (None or False: the file's own setting):
-        ``reconstruct.threads``, ``pdf.engine``, ``budget.email``, ``outputs.bag`` and
-        ``reconstruct.scheduler``. Every check of
+        ``reconstruct.threads``, ``pdf.engine``, ``budget.email`` and ``outputs.bag``. Every check of
         the file runs again; a bad value is a :class:`ConfigError` naming its flag."""
         sections = {name: getattr(self, name) for name in type(self).model_fields}
         changes = (("--threads", "reconstruct", "threads", threads),
                    ("--pdf-engine", "pdf", "engine", pdf_engine),
                    ("--budget", "budget", "email", budget),
-                   ("--bag", "outputs", "bag", bag or None),
-                   ("--scheduler", "reconstruct", "scheduler", scheduler))
+                   ("--bag", "outputs", "bag", bag or None))
         given = [(flag, name, key, value) for flag, name, key, value in changes if value is not None]
         for flag, name, key, value in given:
             section = sections[name]

@@ -112,8 +112,10 @@ class Surface:
     reconstruction: ReconstructionReport | None
 
 
-def surface_of(scan: Scan, project: Project) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
-    """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud.
+def surface_of(scan: Scan, project: Project,
+               scheduler: str | None = None) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
+    """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud (its
+    tiles on the Dask cluster at ``scheduler`` when given).
 
     Returns (surface, the cloud it was reconstructed from or None, the reconstruction report or None).
     """
@@ -121,20 +123,22 @@ def surface_of(scan: Scan, project: Project) -> tuple[Mesh, Mesh | None, Reconst
     if scan.mesh.is_point_cloud or settings.points_from_mesh:
         cloud = Mesh(vertices=scan.mesh.vertices, colors=scan.mesh.colors, normals=scan.mesh.normals,
                      vertex_scalars=scan.mesh.vertex_scalars)
-        surface, report = reconstruct(cloud, settings)
+        surface, report = reconstruct(cloud, settings, scheduler=scheduler)
         return surface, cloud, report
     return scan.mesh, None, None
 
 
-def prepare_surface(project: Project, project_file: Path | None, display: Display) -> Surface:
+def prepare_surface(project: Project, project_file: Path | None, display: Display,
+                    scheduler: str | None = None) -> Surface:
     """The stages ``publisher build`` and ``publisher segment`` share: ingest (each file's faces
-    labelled by its segment when segments have inputs), reconstruct, and the up axis resolved."""
+    labelled by its segment when segments have inputs), reconstruct (tiles on ``scheduler``, a Dask
+    address, when given), and the up axis resolved."""
     with display.stage("ingest"):
         per_segment = bool(project.segments) and project.segments[0].input is not None
         scan = fuse_scans([read_scan(path) for path in project.input_paths()], project_file=project_file,
                           label_inputs=per_segment)
     with display.stage("reconstruct"):
-        full, cloud, report = surface_of(scan, project)
+        full, cloud, report = surface_of(scan, project, scheduler)
     project = resolve_up_axis(project, full, scan)  # "auto" -> the estimated axis, for every later stage
     return Surface(project, scan, full, cloud, report)
 
@@ -192,14 +196,16 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
 
 
 
-def build(project: Project, out: Path, display: Display | None = None, project_path: str = "") -> BuildResult:
-    """Run every stage on ``project``, then every builder, and write the deliverable folder ``out``."""
+def build(project: Project, out: Path, display: Display | None = None, project_path: str = "",
+          scheduler: str | None = None) -> BuildResult:
+    """Run every stage on ``project``, then every builder, and write the deliverable folder ``out``;
+    ``scheduler``: a Dask distributed address that reconstructs the tiles (``publisher build --scheduler``)."""
     display = display or Display()
     project_file = Path(project_path) if project_path else None
     chapters, tours = preflight(project)  # first: a mistake in the project's other files, at once
 
     # -- stages ------------------------------------------------------------------------------------
-    surface = prepare_surface(project, project_file, display)
+    surface = prepare_surface(project, project_file, display, scheduler)
     project, scan = surface.project, surface.scan
     with display.stage("segment"):
         full, segments = segment_model(surface.full, project, scan.origin, surface.cloud, project_file)

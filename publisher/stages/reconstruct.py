@@ -331,10 +331,14 @@ def far_area_fraction(surface: Mesh, tree: cKDTree, distance: float, samples_per
     return float((far.mean(axis=1) * area).sum() / total) if total > 0 else 0.0
 
 
-def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, ReconstructionReport]:
-    """The whole stage: oriented normals, screened Poisson, refinement onto the cloud, trim, colour transfer.
+def reconstruct(cloud: Mesh, settings: Reconstruction,
+                scheduler: str | None = None) -> tuple[Mesh, ReconstructionReport]:
+    """The whole stage: oriented normals, screened Poisson, refinement onto the cloud, trim, colour transfer
+    (normals, Poisson and the trim in tiles when ``settings.tiles`` asks: :mod:`.tiles`).
 
     cloud : a point cloud (no faces), colours optional
+    scheduler : the address of a Dask distributed scheduler that reconstructs the tiles (default: a
+        local process pool)
     Returns the coloured surface (labels all 0) and what was done.
     """
     if cloud.n_vertices < settings.min_points:
@@ -359,7 +363,8 @@ def reconstruct(cloud: Mesh, settings: Reconstruction) -> tuple[Mesh, Reconstruc
     else:  # trimmed in each tile, stitched
         estimate = _needs_normals(cloud, settings)
         normals_origin = "estimated" if estimate else "kept"
-        surface, tiling = tiled_surface(cloud, settings, depth, size, threshold if settings.trim else None, estimate)
+        surface, tiling = tiled_surface(cloud, settings, depth, size, threshold if settings.trim else None, estimate,
+                                        scheduler=scheduler)
     move = 0.0
     if settings.refine_neighbours:
         surface, move = refine_onto_cloud(surface, cloud.vertices, tree, spacing, settings.refine_neighbours)

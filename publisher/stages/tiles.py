@@ -507,20 +507,22 @@ class Tiling:
 
 
 def tiled_surface(cloud: Mesh, settings: Reconstruction, depth: int, size: float, threshold: np.ndarray | None,
-                  estimate_normals: bool, *, workers: int | None = None) -> tuple[Mesh, Tiling]:
+                  estimate_normals: bool, *, scheduler: str | None = None,
+                  workers: int | None = None) -> tuple[Mesh, Tiling]:
     """The stitched, trimmed (``threshold`` not None) surface of ``cloud`` in tiles of ``size``.
 
     Normals are estimated in each tile when ``estimate_normals``, else the cloud's are used. The tasks
-    run on ``settings.scheduler`` when given, else in ``workers`` processes (default: ``settings.threads``),
-    each Poisson with its share of the threads. Small pieces are removed after stitching, as in the
+    run on the Dask cluster at ``scheduler`` when given (one thread each: a worker runs as many
+    tiles at once as it has threads), else in ``workers`` processes (default: ``settings.threads``), each
+    Poisson with its share of the threads. Small pieces are removed after stitching, as in the
     whole reconstruction (``min_component_fraction`` of all the faces)."""
     from .reconstruct import _compact, _largest_components
 
     grid = tile_grid(cloud.vertices, size)
     workers = workers or settings.threads
-    threads = 1 if settings.scheduler else max(1, settings.threads // workers)
+    threads = 1 if scheduler else max(1, settings.threads // workers)
     tasks = tile_tasks(cloud, grid, settings, depth, threshold, not estimate_normals, threads)
-    results = run_tasks(tasks, workers, settings.scheduler)
+    results = run_tasks(tasks, workers, scheduler)
     cell = POISSON_SCALE * float(np.ptp(cloud.vertices, axis=0).max()) / 2 ** depth
     surface = stitch(results, grid, SEAM_TOLERANCE * cell)
     if threshold is not None and settings.min_component_fraction > 0:

@@ -156,9 +156,14 @@ def test_a_bad_tiles_value_is_a_one_line_error_naming_the_field(tmp_path, value)
     assert '"auto" or "off"' in message
 
 
-def test_the_scheduler_is_a_command_line_override_and_not_recorded(tmp_path):
-    project = project_from_dict({"object": {"title": "t", "identifier": "t", "licence": "CC0-1.0"},
-                                 "inputs": [{"path": "scan.ply"}]}, source=tmp_path / "publisher.toml")
-    changed = project.with_overrides(scheduler="tcp://127.0.0.1:8786")
-    assert changed.reconstruct.scheduler == "tcp://127.0.0.1:8786"
-    assert "scheduler" not in changed.model_dump()["reconstruct"]
+def test_build_passes_the_scheduler_down_to_the_tiles(tmp_path, small_column_ply, monkeypatch):
+    """``publisher build --scheduler`` reaches the tiled reconstruction: an address where nothing
+    answers is the one-line error of ``build-all``'s scheduler, exit code 2."""
+    from tests.conftest import cli, write_project
+
+    monkeypatch.setattr("publisher.batch.CONNECT_TIMEOUT", "1s")
+    project = write_project(tmp_path / "p", small_column_ply, depth=7, extra="tiles = 1.0")
+    result = cli("build", project, "-o", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9")
+    assert result.code == 2, result.err
+    assert "--scheduler: cannot reach the Dask scheduler" in result.err and "Traceback" not in result.err
+    assert not (tmp_path / "out").exists()
