@@ -232,6 +232,13 @@ class ReconstructionSettings(_Section):
     threads: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
     """Threads for Poisson (default: every core). The surface is the same for any count; fewer threads
     leave cores to other work."""
+    tiles: float | Literal["off", "auto"] = "auto"
+    """Cut the cloud into cubic tiles of this edge length (scan units), reconstructed one by one and
+    stitched; "off" never; "auto" (default) only for clouds too large to reconstruct at once. Smaller
+    tiles need less memory per task and spread over more workers; each adds a seam."""
+    tile_overlap: float = Field(8.0, ge=2, le=64)
+    """Margin around each tile, in Poisson cells, whose points the tile also reconstructs; default 8.
+    Wider makes the surfaces at the seams agree more closely, at the cost of points computed twice."""
 
     @field_validator("depth", mode="wrap")
     @classmethod
@@ -239,6 +246,15 @@ class ReconstructionSettings(_Section):
         if value != "auto" and (isinstance(value, bool) or not isinstance(value, int) or not 5 <= value <= 16):
             raise ValueError('an octree depth from 5 to 16, or "auto"')
         return value
+
+    @field_validator("tiles", mode="wrap")
+    @classmethod
+    def _tiles(cls, value, handler):
+        if value in ("off", "auto"):
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < float("inf"):
+            raise ValueError('a tile edge length (a positive number), "auto" or "off"')
+        return float(value)
 
     @model_validator(mode="after")
     def _depths(self) -> ReconstructionSettings:

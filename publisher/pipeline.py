@@ -123,16 +123,17 @@ def cloud_of(scan: Scan, project: Project) -> Mesh | None:
     return None
 
 
-def surface_of(scan: Scan, project: Project, index: CloudIndex | None = None
+def surface_of(scan: Scan, project: Project, index: CloudIndex | None = None, scheduler: str | None = None
                ) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
-    """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud.
+    """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud (its
+    tiles on the Dask cluster at ``scheduler`` when given).
 
     index : the cloud's spatial index, when the plan has made it
     Returns (surface, the cloud it was reconstructed from or None, the reconstruction report or None).
     """
     cloud = cloud_of(scan, project)
     if cloud is not None:
-        surface, report = reconstruct(cloud, project.reconstruct, index)
+        surface, report = reconstruct(cloud, project.reconstruct, index, scheduler=scheduler)
         return surface, cloud, report
     return scan.mesh, None, None
 
@@ -150,9 +151,11 @@ def plan_surface(scan: Scan, project: Project, display: Display) -> CloudIndex |
     return index
 
 
-def prepare_surface(project: Project, project_file: Path | None, display: Display) -> Surface:
+def prepare_surface(project: Project, project_file: Path | None, display: Display,
+                    scheduler: str | None = None) -> Surface:
     """The stages ``publisher build`` and ``publisher segment`` share: ingest (each file's faces
-    labelled by its segment when segments have inputs), the plan, reconstruct, and the up axis resolved."""
+    labelled by its segment when segments have inputs), the plan, reconstruct (tiles on ``scheduler``,
+    a Dask address, when given), and the up axis resolved."""
     check_reading(project.input_paths(), project.limits.memory_bytes(machine_memory()))  # before reading
     with display.stage("ingest"):
         per_segment = bool(project.segments) and project.segments[0].input is not None
@@ -161,7 +164,7 @@ def prepare_surface(project: Project, project_file: Path | None, display: Displa
     with display.stage("plan"):
         index = plan_surface(scan, project, display)
     with display.stage("reconstruct"):
-        full, cloud, report = surface_of(scan, project, index)
+        full, cloud, report = surface_of(scan, project, index, scheduler)
     project = resolve_up_axis(project, full, scan)  # "auto" -> the estimated axis, for every later stage
     return Surface(project, scan, full, cloud, report)
 
@@ -219,14 +222,16 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
 
 
 
-def build(project: Project, out: Path, display: Display | None = None, project_path: str = "") -> BuildResult:
-    """Run every stage on ``project``, then every builder, and write the deliverable folder ``out``."""
+def build(project: Project, out: Path, display: Display | None = None, project_path: str = "",
+          scheduler: str | None = None) -> BuildResult:
+    """Run every stage on ``project``, then every builder, and write the deliverable folder ``out``;
+    ``scheduler``: a Dask distributed address that reconstructs the tiles (``publisher build --scheduler``)."""
     display = display or Display()
     project_file = Path(project_path) if project_path else None
     chapters, tours = preflight(project)  # first: a mistake in the project's other files, at once
 
     # -- stages ------------------------------------------------------------------------------------
-    surface = prepare_surface(project, project_file, display)
+    surface = prepare_surface(project, project_file, display, scheduler)
     project, scan = surface.project, surface.scan
     with display.stage("segment"):
         full, segments = segment_model(surface.full, project, scan.origin, surface.cloud, project_file)

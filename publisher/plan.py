@@ -48,6 +48,9 @@ class Workload:
     poisson_points: int
     faces: int
     depth: int | None = None
+    tiled_share: float = 1.0
+    """The share of the reconstruction's memory held at once when it runs in tiles (the workers' tiles
+    against the whole cloud); 1.0 whole."""
 
     def features(self) -> np.ndarray:
         """(4,) float64: 1, points, poisson_points, faces."""
@@ -156,6 +159,9 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
+TILE_OVERLAP_SHARE = 1.2
+"""A tile's points with its overlap, against its core's."""
+
 THREADED = ("reconstruct",)
 """Stages whose time divides by the threads (screened Poisson, the normals and the k-d tree queries)."""
 
@@ -172,9 +178,11 @@ def estimate(workload: Workload, limit: int, machine: int | None = None, threads
         if name == "reconstruct" and workload.depth is None:
             continue
         time = float(np.dot(seconds, x))
+        above = max(float(np.dot(extra, x)), 0.0)
         if name in THREADED:
             time *= cores / max(1, min(threads, machine_cores()))
-        stages.append(StageEstimate(name, max(time, 0.0), int(workload.scan_bytes + max(float(np.dot(extra, x)), 0.0))))
+            above *= workload.tiled_share
+        stages.append(StageEstimate(name, max(time, 0.0), int(workload.scan_bytes + above)))
     return Plan(workload, tuple(stages), limit, machine or machine_memory(), threads, cores)
 
 
@@ -227,9 +235,16 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
         return estimate(mesh_workload(mesh.n_vertices, mesh.n_faces, held), limit, threads=threads), None
     from .model import Mesh
     from .stages.reconstruct import trial_faces
+    from .stages.tiles import tile_size_for
 
     cloud = Mesh(mesh.vertices, normals=mesh.normals)
     faces = trial_faces(cloud, settings, index.depth)
+    extent = float(np.ptp(mesh.vertices, axis=0).max())
+    size = tile_size_for(mesh.n_vertices, extent, settings)
+    if size is not None:  # each tile's Poisson has its own points, the workers' tiles at once
+        share = min(1.0, (threads or settings.threads) * (size / extent) ** 2 * TILE_OVERLAP_SHARE)
+        workload = Workload(mesh.n_vertices, held, mesh.n_vertices, faces, index.depth, share)
+        return estimate(workload, limit, threads=threads), None
     plan = estimate(Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth),
                     limit, threads=threads)
     if plan.fits:

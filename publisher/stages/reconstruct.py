@@ -24,6 +24,7 @@ from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
 from .subsample import PoissonSample, poisson_sample
+from .tiles import tile_size_for, tiled_surface
 
 __all__ = ["ReconstructionReport", "CloudIndex", "index_cloud", "reconstruct", "estimate_normals", "poisson", "trim",
            "nearest_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
@@ -51,6 +52,8 @@ class ReconstructionReport:
         the median length a vertex moved
     poisson_points / poisson_sample : the points screened Poisson was given (a spatially even subsample
         sized for the depth, :mod:`.subsample`) and why
+    tiles / tile_size : tiles reconstructed apart and stitched, and their edge length (0: the cloud whole;
+        :mod:`.tiles`); poisson_faces then counts each tile's faces in its core
     """
 
     points: int
@@ -65,6 +68,8 @@ class ReconstructionReport:
     refine_median_move: float = 0.0
     poisson_points: int = 0
     poisson_sample: str = ""
+    tiles: int = 0
+    tile_size: float = 0.0
 
 
 def point_spacing(points: np.ndarray, tree: cKDTree | None = None, sample: int = 20_000) -> float:
@@ -111,6 +116,7 @@ def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int =
         normals = None if cloud.normals is None else cloud.normals[keep]
         cloud = Mesh(cloud.vertices[keep], normals=normals)
     trial = settings.model_copy(update={"depth": depth - levels, "min_points": 4, "refine_neighbours": 0,
+                                        "tiles": "off",
                                         "full_depth": min(settings.full_depth, depth - levels)})
     surface, _ = reconstruct(cloud.with_(colors=None), trial)
     return surface.n_faces * 4 ** levels
@@ -125,14 +131,16 @@ def _needs_normals(cloud: Mesh, settings: Reconstruction) -> bool:
     return True
 
 
-def _oriented_normals(vertices: np.ndarray, neighbours: int, smoothing: int) -> np.ndarray:
+def _oriented_normals(vertices: np.ndarray, neighbours: int, smoothing: int,
+                      centre: np.ndarray | None = None) -> np.ndarray:
     """(n, 3) float32 unit normals of the points (n, 3) float64: MeshLab's PCA estimate, oriented
     consistently by its propagation, the whole field flipped if most normals point towards the centroid
-    (objects are scanned from outside)."""
+    (objects are scanned from outside), or towards ``centre`` (3,) when given (a tile: the whole cloud's)."""
     ms = meshset(Mesh(vertices=vertices))
     ms.compute_normal_for_point_clouds(k=neighbours, smoothiter=smoothing)
     normals = ms.current_mesh().vertex_normal_matrix()
-    outward = np.einsum("ij,ij->i", normals, vertices - vertices.mean(axis=0))
+    centre = vertices.mean(axis=0) if centre is None else centre
+    outward = np.einsum("ij,ij->i", normals, vertices - centre)
     if np.count_nonzero(outward < 0) > len(outward) / 2:
         normals = -normals
     length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -155,14 +163,15 @@ a time to be worth the child's start."""
 
 
 def _poisson_arrays(vertices: np.ndarray, normals: np.ndarray, depth: int, full_depth: int,
-                    samples_per_node: float, point_weight: float, threads: int) -> tuple[np.ndarray, np.ndarray]:
+                    samples_per_node: float, point_weight: float, threads: int,
+                    scale: float = 1.1) -> tuple[np.ndarray, np.ndarray]:
     """(vertices (v, 3) float64, faces (f, 3) int32) of MeshLab's screened Poisson surface of the
-    oriented points."""
+    oriented points; ``scale`` the cube's side over the points' largest extent (MeshLab's default)."""
     ms = meshset(Mesh(vertices=vertices, normals=normals))
     try:
         ms.generate_surface_reconstruction_screened_poisson(
             depth=depth, fulldepth=full_depth, samplespernode=samples_per_node, pointweight=point_weight,
-            preclean=True, threads=threads)
+            scale=scale, preclean=True, threads=threads)
     except pymeshlab.PyMeshLabException as exc:
         raise StageError(f"screened Poisson failed: {exc}", where="reconstruct") from None
     surface = from_pymeshlab(ms.current_mesh(), colors=False, labels=False)
@@ -266,6 +275,11 @@ class _Thresholds:
         self.points, self.tree, self.spacing = points, tree, spacing
         self.factor, self.cap = settings.trim_spacing_factor, settings.trim_max_fraction * diagonal
         self.bound = min(self.factor * 3 * spacing, self.cap)
+
+    def __getitem__(self, which: np.ndarray) -> np.ndarray:
+        """The thresholds of the points a boolean mask (n,) or indices (k,) choose (a tile's points)."""
+        which = np.asarray(which)
+        return self.at(np.flatnonzero(which) if which.dtype == bool else which)
 
     def at(self, indices: np.ndarray) -> np.ndarray:
         """(k,) float64 thresholds of the points ``indices`` (k,)."""
@@ -413,30 +427,41 @@ def index_cloud(cloud: Mesh, settings: Reconstruction) -> CloudIndex:
     return CloudIndex(tree, spacing, depth, poisson_sample(points, depth))
 
 
-def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None = None
-                ) -> tuple[Mesh, ReconstructionReport]:
-    """The whole stage: oriented normals and screened Poisson on the points the depth can use, then,
-    with the full cloud through one spatial index, the refinement onto the cloud, the trim, colour and
-    the coverage figure.
+def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None = None,
+                scheduler: str | None = None) -> tuple[Mesh, ReconstructionReport]:
+    """The whole stage: oriented normals and screened Poisson on the points the depth can use (or, when
+    ``settings.tiles`` asks, normals, Poisson and the trim in tiles: :mod:`.tiles`), then, with the full
+    cloud through one spatial index, the refinement onto the cloud, the trim, colour and the coverage
+    figure.
 
     cloud : a point cloud (no faces), colours optional
     index : :func:`index_cloud` of it, when already made (the build's plan needs it first)
+    scheduler : the address of a Dask distributed scheduler that reconstructs the tiles (default: a
+        local process pool)
     Returns the coloured surface (labels all 0) and what was done.
     """
     index = index or index_cloud(cloud, settings)
     tree, spacing, depth, sample = index.tree, index.spacing, index.depth, index.sample
     points = cloud.vertices
-    given = cloud if sample.indices is None else Mesh(
-        points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])
-    given, normals_origin, surface = oriented_surface(given, settings, depth)
-    del given
+    diagonal = cloud.diagonal()
+    thresholds = _Thresholds(points, tree, spacing, settings, diagonal)
+    tiling = None
+    size = tile_size_for(cloud.n_vertices, float(np.ptp(points, axis=0).max()), settings)
+    if size is None:
+        given = cloud if sample.indices is None else Mesh(
+            points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])
+        given, normals_origin, surface = oriented_surface(given, settings, depth)
+        del given
+    else:  # trimmed in each tile, stitched; each tile's Poisson has the tile's points
+        estimate = _needs_normals(cloud, settings)
+        normals_origin = "estimated" if estimate else "kept"
+        surface, tiling = tiled_surface(cloud, settings, depth, size, thresholds if settings.trim else None,
+                                        estimate, scheduler=scheduler)
     move = 0.0
     if settings.refine_neighbours:
         surface, move = refine_onto_cloud(surface, points, tree, spacing, settings.refine_neighbours)
-    diagonal = cloud.diagonal()
-    poisson_faces = surface.n_faces
-    thresholds = _Thresholds(points, tree, spacing, settings, diagonal)
-    if settings.trim:
+    poisson_faces = surface.n_faces if tiling is None else tiling.poisson_faces
+    if settings.trim and tiling is None:
         surface = trim(surface, tree, thresholds, settings.min_component_fraction)
     surface = nearest_colours(surface, cloud, tree)
     report = ReconstructionReport(
@@ -445,5 +470,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal),
         refine_neighbours=settings.refine_neighbours, refine_median_move=move,
-        poisson_points=sample.count(cloud.n_vertices), poisson_sample=sample.reason)
+        poisson_points=cloud.n_vertices if tiling is not None else sample.count(cloud.n_vertices),
+        poisson_sample=f"every point, in {tiling.tiles} tiles" if tiling is not None else sample.reason,
+        tiles=0 if tiling is None else tiling.tiles, tile_size=0.0 if tiling is None else tiling.size)
     return surface, report
