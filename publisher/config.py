@@ -1144,7 +1144,7 @@ class LimitsSettings(_Section):
     """What a build may use of the machine it runs on."""
 
     memory: str = "75%"
-    """The most memory a build may use: a share of this machine's ("75%") or a size ("8GB", "12GiB");
+    """The most memory a build may use: a share of the computer's ("75%") or a size ("8GB", "12GiB");
     default "75%". A build whose plan needs more stops before it starts, saying what would fit; a higher
     limit leaves less to the rest of the machine."""
 
