@@ -222,7 +222,7 @@ def held_bytes(mesh) -> int:
     """The bytes a :class:`~publisher.model.Mesh`'s arrays hold."""
     arrays = [mesh.vertices, mesh.faces, mesh.colors, mesh.normals, mesh.uvs, mesh.labels,
               *mesh.vertex_scalars.values()]
-    texture = 0 if mesh.texture is None else len(mesh.texture.data)
+    texture = 0 if mesh.texture is None else mesh.texture.image.nbytes + len(mesh.texture.encoded or b"")
     return int(sum(a.nbytes for a in arrays if a is not None)) + texture
 
 

@@ -148,3 +148,13 @@ def test_a_file_too_large_to_read_is_refused_before_reading(tmp_path, small_colu
     assert declared_points(tmp_path / "missing.ply") is None
     (tmp_path / "x.obj").write_text("v 0 0 0\n")
     assert declared_points(tmp_path / "x.obj") is None
+
+
+def test_a_textured_meshs_bytes_count_its_image_and_file():
+    from publisher.model import Texture
+
+    image = np.zeros((8, 16, 3), np.uint8)
+    mesh = Mesh(np.zeros((3, 3)), faces=np.array([[0, 1, 2]], np.int32),
+                uvs=np.zeros((1, 3, 2), np.float32), texture=Texture(image, encoded=b"x" * 10, mime="image/png"))
+    plan = estimate(Workload(3, held_bytes(mesh), 0, 1, None), 10**9, 10**9, calibration=CAL)
+    assert held_bytes(mesh) >= 3 * 3 * 8 + 12 + 24 + image.nbytes + 10 and plan.fits
