@@ -241,9 +241,9 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
     faces = trial_faces(cloud, settings, index.depth)
     extent = float(np.ptp(mesh.vertices, axis=0).max())
     size = tile_size_for(mesh.n_vertices, extent, settings)
-    if size is not None:  # each tile's Poisson has its own points, the workers' tiles at once
+    if size is not None:  # each tile's Poisson has its share of the subsample, the workers' tiles at once
         share = min(1.0, (threads or settings.threads) * (size / extent) ** 2 * TILE_OVERLAP_SHARE)
-        workload = Workload(mesh.n_vertices, held, mesh.n_vertices, faces, index.depth, share)
+        workload = Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth, share)
         return estimate(workload, limit, threads=threads), None
     plan = estimate(Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth),
                     limit, threads=threads)

@@ -23,6 +23,7 @@ from ..model import Lod, Mesh
 from ..segmentation.borders import border_vertices as find_border_vertices
 from ..segmentation.borders import simplify_borders, split_at_borders, weld
 from .reconstruct import ColourSource
+from .slabs import SLAB_FACES, Slabs, slabs_of
 
 __all__ = ["make_lods", "decimate", "remesh", "target_faces"]
 
@@ -45,7 +46,8 @@ def target_faces(level: LodLevel, full_faces: int) -> int:
 
 
 def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
-             border_vertices: int | None = None, name: str = "") -> Mesh:
+             border_vertices: int | None = None, name: str = "", slab_shift: float = 0.0,
+             max_faces: int | None = None) -> Mesh:
     """Quadric edge collapse of ``mesh`` to about ``faces`` faces; labels kept, colours not refreshed.
 
     exact_borders : with several segments, cut the mesh apart along their borders and keep every
@@ -54,6 +56,8 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
         decimated at once and the borders follow the faces.
     border_vertices : with exact borders, thin the borders to about this many vertices first
     name : the level's name, for messages
+    slab_shift, max_faces : a mesh of more than ``max_faces`` (default :data:`.slabs.SLAB_FACES`) faces
+        is decimated in slabs (:func:`decimate_in_slabs`) whose planes are moved by ``slab_shift`` of a slab
     """
     multi = mesh.n_faces > 0 and not np.all(mesh.labels == mesh.labels[0])
     split = multi and exact_borders
@@ -70,11 +74,58 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
                    preserveboundary=settings.preserve_boundary or split, boundaryweight=settings.boundary_weight,
                    preservenormal=settings.preserve_normals, optimalplacement=True,
                    planarquadric=settings.planar_quadric, autoclean=True)
+    slabs = slabs_of(source, SLAB_FACES if max_faces is None else max_faces, slab_shift)
+    if slabs is not None:
+        return decimate_in_slabs(source, slabs, options)
     if source.n_faces >= ISOLATED_FACES:
         out = run_in_child(_collapse, source, options, what="decimation")
     else:
         out = _collapse(source, options)
     return weld(out) if split else out
+
+
+def decimate_in_slabs(mesh: Mesh, slabs: Slabs, options: dict) -> Mesh:
+    """``mesh`` decimated one slab at a time (MeshLab holds one slab: :mod:`.slabs`), each slab to its
+    share of the target faces with its boundary kept, then welded: the slabs' common borders keep the
+    input's vertices exactly, so the level has no crack (the next level, cut elsewhere, thins them)."""
+    pieces = []
+    for slab in range(slabs.count):
+        chosen = slabs.face_slab == slab
+        if not chosen.any():
+            continue
+        piece = _piece(mesh, chosen)
+        share = max(4, round(options["targetfacenum"] * piece.n_faces / mesh.n_faces))
+        collapse = dict(options, targetfacenum=share, preserveboundary=True)
+        if piece.n_faces >= ISOLATED_FACES:
+            pieces.append(run_in_child(_collapse, piece, collapse, what="decimation"))
+        else:
+            pieces.append(_collapse(piece, collapse))
+    return weld(concatenate(pieces))
+
+
+def _piece(mesh: Mesh, chosen: np.ndarray) -> Mesh:
+    """The faces ``chosen`` (m,) bool of ``mesh`` with their own copies of their vertices."""
+    faces = mesh.faces[chosen]
+    used = np.unique(faces)
+    remap = np.zeros(mesh.n_vertices, np.int32)
+    remap[used] = np.arange(len(used), dtype=np.int32)
+    return Mesh(vertices=mesh.vertices[used], faces=remap[faces],
+                colors=None if mesh.colors is None else mesh.colors[used],
+                normals=None if mesh.normals is None else mesh.normals[used], labels=mesh.labels[chosen])
+
+
+def concatenate(meshes: list[Mesh]) -> Mesh:
+    """One mesh of ``meshes`` (their vertices and faces one after the other; colours and normals kept
+    when every mesh has them)."""
+    offsets = np.cumsum([0] + [m.n_vertices for m in meshes[:-1]])
+
+    def joined(field):
+        values = [getattr(m, field) for m in meshes]
+        return None if any(v is None for v in values) else np.concatenate(values)
+    return Mesh(vertices=np.concatenate([m.vertices for m in meshes]),
+                faces=np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]).astype(np.int32),
+                colors=joined("colors"), normals=joined("normals"),
+                labels=np.concatenate([m.labels for m in meshes]))
 
 
 ISOLATED_FACES = 1_000_000
@@ -135,6 +186,7 @@ def make_lods(full: Mesh, settings: Lods, progress=None, exact_borders: bool = T
     previous, previous_name = full, "full"
     full_border = len(find_border_vertices(full)) if full.n_faces else 0
     colour = ColourSource(full)
+    quadric = 0
     for level in sorted(settings.levels, key=lambda lv: -target_faces(lv, full.n_faces)):
         faces = target_faces(level, full.n_faces)
         params = {"target_faces": faces, "ratio": level.ratio}
@@ -142,7 +194,9 @@ def make_lods(full: Mesh, settings: Lods, progress=None, exact_borders: bool = T
             start = previous if settings.cascade else full
             params["decimated_from"] = previous_name if settings.cascade else "full"
             keep = int(np.ceil(full_border * (faces / max(full.n_faces, 1)) ** BORDER_EXPONENT))
-            mesh = decimate(start, faces, settings, exact_borders, keep, level.label)
+            mesh = decimate(start, faces, settings, exact_borders, keep, level.label,
+                            slab_shift=0.5 * (quadric % 2))  # a cascade's slabs are cut in turn elsewhere
+            quadric += 1
             previous, previous_name = mesh, level.label
             if settings.recolour:
                 mesh = colour.transfer(mesh)

@@ -19,7 +19,7 @@ from scipy.spatial import cKDTree
 from ..child import run_in_child
 from ..config import ReconstructionSettings as Reconstruction
 from ..errors import InputError, StageError
-from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, to_pymeshlab, vertex_normals
+from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, vertex_normals
 from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
@@ -265,16 +265,19 @@ class _Thresholds:
     """The trim's largest accepted distance near each cloud point, computed only for the points asked for
     (the nearest points of the surface's vertices, not the whole cloud).
 
-    Near a point: ``trim_spacing_factor`` times its local spacing (the mean distance to its 6 nearest
-    points, clipped to between the median spacing and three times it: sparse areas are not holed), and
-    never more than ``trim_max_fraction`` of the diagonal.
+    Near a point: ``factor`` (the setting ``trim_spacing_factor``) times its local spacing (the mean
+    distance to its 6 nearest points, clipped to between the median ``spacing`` and three times it:
+    sparse areas are not holed), and never more than ``cap`` (``trim_max_fraction`` of the diagonal).
     """
 
-    def __init__(self, points: np.ndarray, tree: cKDTree, spacing: float, settings: Reconstruction,
-                 diagonal: float) -> None:
-        self.points, self.tree, self.spacing = points, tree, spacing
-        self.factor, self.cap = settings.trim_spacing_factor, settings.trim_max_fraction * diagonal
+    def __init__(self, points: np.ndarray, tree: cKDTree, spacing: float, factor: float, cap: float) -> None:
+        self.points, self.tree, self.spacing, self.factor, self.cap = points, tree, spacing, factor, cap
         self.bound = min(self.factor * 3 * spacing, self.cap)
+
+    @property
+    def rule(self) -> tuple[float, float, float]:
+        """(spacing, factor, cap): what makes the thresholds of any points (a tile's, in its task)."""
+        return self.spacing, self.factor, self.cap
 
     def __getitem__(self, which: np.ndarray) -> np.ndarray:
         """The thresholds of the points a boolean mask (n,) or indices (k,) choose (a tile's points)."""
@@ -343,34 +346,25 @@ def _compact(surface: Mesh, faces: np.ndarray) -> Mesh:
 
 
 class ColourSource:
-    """A coloured source loaded into MeshLab once, to colour many targets from it.
+    """A coloured source indexed once, to colour many targets from it.
 
-    Each :meth:`transfer` gives a target's vertices the colour of the nearest point of the source
-    (MeshLab's attribute transfer; the upper bound is the whole diagonal, so every vertex gets one).
+    Each :meth:`transfer` gives a target's vertices the colour of the nearest vertex of the source
+    (:func:`nearest_colours`: a k-d tree on the source's own array, built at the first transfer; a
+    build that never recolours never builds it).
     """
 
     def __init__(self, source: Mesh) -> None:
         self.has_colour = source.colors is not None
         self._source = source
-        self._ms = None  # loaded at the first transfer: a build that never recolours never copies the source
+        self._tree: cKDTree | None = None
 
     def transfer(self, target: Mesh) -> Mesh:
         """``target`` with vertex colours from the source; labels and everything else kept."""
         if not self.has_colour:
             return target
-        if self._ms is None:
-            self._ms = meshset(self._source.with_(uvs=None, texture=None))
-        ms = self._ms
-        ms.add_mesh(to_pymeshlab(target.with_(colors=None, uvs=None, texture=None)))
-        target_id = ms.current_mesh_id()
-        try:
-            ms.transfer_attributes_per_vertex(sourcemesh=0, targetmesh=target_id, colortransfer=True,
-                                              upperbound=pymeshlab.PercentageValue(100))
-            coloured = ms.mesh(target_id).vertex_color_matrix()
-        finally:
-            ms.set_current_mesh(target_id)
-            ms.delete_current_mesh()
-        return target.with_(colors=np.clip(np.rint(coloured * 255.0), 0, 255).astype(np.uint8))
+        if self._tree is None:
+            self._tree = cKDTree(self._source.vertices, copy_data=False)
+        return nearest_colours(target, self._source, self._tree)
 
 
 def far_area_fraction(surface: Mesh, tree: cKDTree, distance: float, samples_per_face: int = 4,
@@ -444,7 +438,8 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
     tree, spacing, depth, sample = index.tree, index.spacing, index.depth, index.sample
     points = cloud.vertices
     diagonal = cloud.diagonal()
-    thresholds = _Thresholds(points, tree, spacing, settings, diagonal)
+    thresholds = _Thresholds(points, tree, spacing, settings.trim_spacing_factor,
+                             settings.trim_max_fraction * diagonal)
     tiling = None
     size = tile_size_for(cloud.n_vertices, float(np.ptp(points, axis=0).max()), settings)
     if size is None:
@@ -452,10 +447,10 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
             points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])
         given, normals_origin, surface = oriented_surface(given, settings, depth)
         del given
-    else:  # trimmed in each tile, stitched; each tile's Poisson has the tile's points
+    else:  # subsampled, trimmed in each tile, stitched
         estimate = _needs_normals(cloud, settings)
         normals_origin = "estimated" if estimate else "kept"
-        surface, tiling = tiled_surface(cloud, settings, depth, size, thresholds if settings.trim else None,
+        surface, tiling = tiled_surface(cloud, settings, depth, size, thresholds.rule if settings.trim else None,
                                         estimate, scheduler=scheduler)
     move = 0.0
     if settings.refine_neighbours:
@@ -470,7 +465,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
         trimmed_faces=surface.n_faces,
         far_area_fraction=far_area_fraction(surface, tree, 0.02 * diagonal),
         refine_neighbours=settings.refine_neighbours, refine_median_move=move,
-        poisson_points=cloud.n_vertices if tiling is not None else sample.count(cloud.n_vertices),
-        poisson_sample=f"every point, in {tiling.tiles} tiles" if tiling is not None else sample.reason,
+        poisson_points=tiling.poisson_points if tiling is not None else sample.count(cloud.n_vertices),
+        poisson_sample=tiling.reason if tiling is not None else sample.reason,
         tiles=0 if tiling is None else tiling.tiles, tile_size=0.0 if tiling is None else tiling.size)
     return surface, report

@@ -2,10 +2,12 @@
 
 A cloud too large to reconstruct at once is cut by an axis-aligned grid over its bounding box into
 tiles (:func:`tile_grid`). Each tile's task (:func:`reconstruct_tile`) receives the points of its core
-box grown by a margin of ``tile_overlap`` Poisson cells, estimates their normals, runs screened Poisson
+box grown by a margin of ``tile_overlap`` Poisson cells, keeps one point per finest cell for Poisson
+(as the whole cloud's subsample, :mod:`.subsample`), estimates their normals, runs screened Poisson
 with the cell size the whole cloud would have at the chosen depth (the depth and MeshLab's cube scale
 are chosen per tile so that the cube's side over 2^depth is the same), trims the invented surface with
-the whole cloud's thresholds and clips the surface exactly to its core box. Poisson's own distortion
+the whole cloud's rule against every point of the tile and clips the surface exactly to its core box.
+The tasks are made one at a time as workers become free, so the parent never holds every tile's copy. Poisson's own distortion
 near the end of a tile's points lies in the margin, which the clip discards.
 
 Stitching (:func:`stitch`): the clip leaves each tile's border on a tile plane as polylines lying
@@ -30,7 +32,8 @@ from __future__ import annotations
 import math
 import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
@@ -42,7 +45,7 @@ from ..errors import StageError
 from ..meshlab import canonical_order, snap_positions, vertex_normals
 from ..model import Mesh
 from ..segmentation.borders import weld
-from .subsample import POISSON_SCALE
+from .subsample import CELLS_PER_LEAF, POISSON_SCALE, even_subsample
 
 __all__ = ["TILE_POINTS", "POISSON_SCALE", "tile_size_for", "Grid", "tile_grid", "TileTask", "TileSurface",
            "tile_tasks", "reconstruct_tile", "clip_to_box", "run_tasks", "stitch", "Tiling", "tiled_surface",
@@ -113,16 +116,19 @@ class TileTask:
     """One tile's independent reconstruction (plain values: it pickles).
 
     points : (n, 3) float64 the points of the core box grown by the margin; normals : (n, 3) float32 or
-    None (estimated, oriented away from ``centre``, the whole cloud's centroid); threshold : (n,) float64
-    the trim distance near each point, or None (no trim); core_lo / core_hi : (3,) float64 the core box;
-    depth / scale : screened Poisson's octree depth and cube scale for this tile; the rest as in
-    :class:`~publisher.config.ReconstructionSettings`.
+    None (estimated, oriented away from ``centre``, the whole cloud's centroid); trim : (spacing,
+    factor, cap) of the whole cloud's trim rule (the thresholds are computed in the task from the tile's
+    points), or None (no trim); sample_cell : Poisson is given one point per cube of this edge (the
+    whole cloud's finest cells, :func:`.subsample.even_subsample`; 0: every point), the trim every
+    point; core_lo / core_hi : (3,) float64 the core box; depth / scale : screened Poisson's octree
+    depth and cube scale for this tile; the rest as in :class:`~publisher.config.ReconstructionSettings`.
     """
 
     index: tuple[int, int, int]
     points: np.ndarray
     normals: np.ndarray | None
-    threshold: np.ndarray | None
+    trim: tuple[float, float, float] | None
+    sample_cell: float
     core_lo: np.ndarray
     core_hi: np.ndarray
     centre: np.ndarray
@@ -139,12 +145,14 @@ class TileTask:
 @dataclass(frozen=True)
 class TileSurface:
     """A tile's trimmed surface clipped to its core: vertices (v, 3) float64, faces (f, 3) int32;
-    ``poisson_faces`` the faces of its untrimmed Poisson surface whose centroid is in the core."""
+    ``poisson_faces`` the faces of its untrimmed Poisson surface whose centroid is in the core;
+    ``poisson_points`` the points its Poisson was given."""
 
     index: tuple[int, int, int]
     vertices: np.ndarray
     faces: np.ndarray
     poisson_faces: int
+    poisson_points: int = 0
 
 
 def _tile_depth(cell: float, extent: float) -> tuple[int, float]:
@@ -160,34 +168,41 @@ def _full_depth(settings: Reconstruction, depth: int, tile_depth: int) -> int:
     return max(2, min(tile_depth, whole - (depth - tile_depth)))
 
 
-def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int, threshold: np.ndarray | None,
-               keep_normals: bool, threads: int) -> list[TileTask]:
-    """The tasks of the tiles that hold at least ``settings.min_points`` points, in grid order.
+def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int,
+               trim: tuple[float, float, float] | None, keep_normals: bool, threads: int) -> Iterator[TileTask]:
+    """The tasks of the tiles that hold at least ``settings.min_points`` points, the largest first (then
+    in grid order), each made only when it is asked for: a task holds a copy of its points, and only
+    the tasks being worked on need to be in memory.
 
-    depth : the whole cloud's depth, which sets the cell size; threshold : (n,) float64 trim distances
-    near each point of ``cloud`` (None: no trim); keep_normals : pass the cloud's normals on."""
+    depth : the whole cloud's depth, which sets the cell size (and the Poisson subsample's cubes);
+    trim : the whole cloud's trim rule (:attr:`.reconstruct._Thresholds.rule`), or None;
+    keep_normals : pass the cloud's normals on."""
     points = cloud.vertices
     extent = float(np.ptp(points, axis=0).max())
     cell = POISSON_SCALE * extent / 2 ** depth
     margin = settings.tile_overlap * cell
     centre = points.mean(axis=0)
-    tasks = []
-    for index in np.ndindex(*grid.counts):
+
+    def inside(index) -> np.ndarray:
         lo, hi = grid.core(index)
-        inside = np.all((points >= lo - margin) & (points <= hi + margin), axis=1)
-        if np.count_nonzero(inside) < settings.min_points:
-            continue
-        mine = points[inside]
+        return np.all((points >= lo - margin) & (points <= hi + margin), axis=1)
+
+    counts = {index: int(np.count_nonzero(inside(index))) for index in np.ndindex(*grid.counts)}
+    order = sorted((index for index, n in counts.items() if n >= settings.min_points),
+                   key=lambda index: (-counts[index], index))
+    for index in order:
+        chosen = inside(index)
+        mine = points[chosen]
+        lo, hi = grid.core(index)
         tile_depth, scale = _tile_depth(cell, float(np.ptp(mine, axis=0).max()))
-        tasks.append(TileTask(
+        yield TileTask(
             index=tuple(int(i) for i in index), points=mine,
-            normals=cloud.normals[inside] if keep_normals else None,
-            threshold=None if threshold is None else threshold[inside], core_lo=lo, core_hi=hi, centre=centre,
+            normals=cloud.normals[chosen] if keep_normals else None, trim=trim,
+            sample_cell=cell / CELLS_PER_LEAF, core_lo=lo, core_hi=hi, centre=centre,
             depth=tile_depth, scale=scale, full_depth=_full_depth(settings, depth, tile_depth),
             samples_per_node=settings.samples_per_node, point_weight=settings.point_weight,
             normal_neighbours=settings.normal_neighbours, normal_smoothing=settings.normal_smoothing,
-            threads=threads))
-    return tasks
+            threads=threads)
 
 
 def _clip(vertices: np.ndarray, faces: np.ndarray, axis: int, value: float,
@@ -245,29 +260,44 @@ def _empty(index) -> TileSurface:
     return TileSurface(index, np.zeros((0, 3)), np.zeros((0, 3), np.int32), 0)
 
 
-def reconstruct_tile(task: TileTask) -> TileSurface:
-    """One tile: normals (unless given), screened Poisson, the trim, the clip to the core box. A tile
-    whose points make no surface, or whose surface the trim removes whole, gives an empty one."""
-    from .reconstruct import _oriented_normals, _poisson_arrays, _surface, trim
+def _poisson_share(task: TileTask) -> np.ndarray | None:
+    """(k,) int64 indices of the task's points its Poisson is given, or None for every point (as
+    :func:`.subsample.poisson_sample` decides for a whole cloud)."""
+    if not task.sample_cell:
+        return None
+    keep = even_subsample(task.points, task.sample_cell)
+    return None if len(keep) >= 0.95 * len(task.points) else keep
 
-    normals = task.normals
+
+def reconstruct_tile(task: TileTask) -> TileSurface:
+    """One tile: the Poisson subsample, its normals (unless given), screened Poisson, the trim against
+    every point of the tile, the clip to the core box. A tile whose points make no surface, or whose
+    surface the trim removes whole, gives an empty one."""
+    from .reconstruct import _oriented_normals, _poisson_arrays, _surface, _Thresholds, trim
+
+    share = _poisson_share(task)
+    given = task.points if share is None else task.points[share]
+    normals = task.normals if share is None or task.normals is None else task.normals[share]
     if normals is None:
-        normals = _oriented_normals(task.points, task.normal_neighbours, task.normal_smoothing, centre=task.centre)
-    vertices, faces = _poisson_arrays(task.points, normals, task.depth, task.full_depth, task.samples_per_node,
+        normals = _oriented_normals(given, task.normal_neighbours, task.normal_smoothing, centre=task.centre)
+    vertices, faces = _poisson_arrays(given, normals, task.depth, task.full_depth, task.samples_per_node,
                                       task.point_weight, task.threads, task.scale)
+    count = len(given)
+    del given, normals
     try:
         surface = _surface(vertices, faces)
     except StageError:
         return _empty(task.index)
     centroid = surface.vertices[surface.faces].mean(axis=1)
     poisson_faces = int(np.count_nonzero(np.all((centroid >= task.core_lo) & (centroid < task.core_hi), axis=1)))
-    if task.threshold is not None:
+    if task.trim is not None:
+        tree = cKDTree(task.points, copy_data=False)
         try:
-            surface = trim(surface, cKDTree(task.points), task.threshold, 0.0)
+            surface = trim(surface, tree, _Thresholds(task.points, tree, *task.trim), 0.0)
         except StageError:
             return _empty(task.index)
     vertices, faces = clip_to_box(surface.vertices, surface.faces, task.core_lo, task.core_hi)
-    return TileSurface(task.index, vertices, faces, poisson_faces)
+    return TileSurface(task.index, vertices, faces, poisson_faces, count)
 
 
 def _kill_workers(pool: ProcessPoolExecutor) -> None:
@@ -279,13 +309,21 @@ def _kill_workers(pool: ProcessPoolExecutor) -> None:
         process.kill()
 
 
-def _on_pool(tasks: list[TileTask], workers: int) -> list[TileSurface]:
-    """The tasks in a pool of ``workers`` fresh interpreters (spawned: no inherited OpenMP state)."""
-    pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(tasks))),
-                               mp_context=multiprocessing.get_context("spawn"))
+def _on_pool(tasks: Iterable[TileTask], workers: int) -> list[TileSurface]:
+    """The tasks in a pool of ``workers`` fresh interpreters (spawned: no inherited OpenMP state), at
+    most ``workers`` of them made and submitted at a time."""
+    workers = max(1, workers)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    results: list[TileSurface] = []
     try:
-        futures = [pool.submit(reconstruct_tile, task) for task in tasks]
-        return [future.result() for future in as_completed(futures)]
+        pending: set = set()
+        for task in tasks:
+            if len(pending) >= workers:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                results += [future.result() for future in done]
+            pending.add(pool.submit(reconstruct_tile, task))
+            del task
+        return results + [future.result() for future in as_completed(pending)]
     except BrokenProcessPool:
         raise StageError("a tile's process ended without a result (out of memory?)",
                          where="reconstruct.tiles") from None
@@ -296,19 +334,31 @@ def _on_pool(tasks: list[TileTask], workers: int) -> list[TileSurface]:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_dask(tasks: list[TileTask], scheduler: str) -> list[TileSurface]:
-    """The tasks on a Dask distributed cluster: each tile's data scattered to a worker, one task each."""
+def _on_dask(tasks: Iterable[TileTask], scheduler: str) -> list[TileSurface]:
+    """The tasks on a Dask distributed cluster: each tile's data scattered to a worker, one task each,
+    as many at a time as the cluster has threads."""
     from ..batch import dask_client
 
     client = dask_client(scheduler)
-    futures = []
+    futures, results = [], []
     try:
+        window = max(1, sum(client.nthreads().values()))
+        pending: set = set()
         stamp = time.time_ns()
         for task in tasks:
+            while len(pending) >= window:  # the client is not the default one: look, in short polls
+                done = {future for future in pending if future.done()}
+                results += client.gather(list(done))
+                pending -= done
+                if len(pending) >= window:
+                    time.sleep(DASK_POLL_SECONDS)
             [data] = client.scatter([task], hash=False)
             key = "publisher-tile-{}-{}-{}-{}".format(*task.index, stamp)
-            futures.append(client.submit(reconstruct_tile, data, key=key, pure=False))
-        return client.gather(futures)
+            future = client.submit(reconstruct_tile, data, key=key, pure=False)
+            futures.append(future)
+            pending.add(future)
+            del task, data
+        return results + client.gather(list(pending))
     except BaseException:
         client.cancel(futures)
         raise
@@ -316,12 +366,13 @@ def _on_dask(tasks: list[TileTask], scheduler: str) -> list[TileSurface]:
         client.close()
 
 
-def run_tasks(tasks: list[TileTask], workers: int, scheduler: str | None = None) -> list[TileSurface]:
-    """Every task's result (in the order they finish in the pool): on the Dask cluster at ``scheduler``,
-    else in a local pool of ``workers`` processes. The largest tiles are submitted first."""
-    if not tasks:
-        return []
-    tasks = sorted(tasks, key=lambda task: (-len(task.points), task.index))
+DASK_POLL_SECONDS = 0.2
+"""How often the Dask loop looks for a finished tile while the cluster's threads are all busy."""
+
+
+def run_tasks(tasks: Iterable[TileTask], workers: int, scheduler: str | None = None) -> list[TileSurface]:
+    """Every task's result (in the order they finish): on the Dask cluster at ``scheduler``, else in a
+    local pool of ``workers`` processes; the tasks are made as workers become free."""
     if scheduler:
         return _on_dask(tasks, scheduler)
     return _on_pool(tasks, workers)
@@ -497,19 +548,24 @@ def stitch(tiles: list[TileSurface], grid: Grid, tolerance: float) -> Mesh:
 @dataclass(frozen=True)
 class Tiling:
     """What the tiled reconstruction did: ``tiles`` reconstructed (non-empty tasks), ``size`` the
-    requested edge length, ``poisson_faces`` the untrimmed faces of all cores."""
+    requested edge length, ``poisson_faces`` the untrimmed faces of all cores, ``poisson_points`` the
+    points the tiles' Poisson calls were given together (the overlaps in each), ``reason`` in words."""
 
     tiles: int
     size: float
     poisson_faces: int
+    poisson_points: int
+    reason: str
 
 
-def tiled_surface(cloud: Mesh, settings: Reconstruction, depth: int, size: float, threshold: np.ndarray | None,
+def tiled_surface(cloud: Mesh, settings: Reconstruction, depth: int, size: float,
+                  trim: tuple[float, float, float] | None,
                   estimate_normals: bool, *, scheduler: str | None = None,
                   workers: int | None = None) -> tuple[Mesh, Tiling]:
-    """The stitched, trimmed (``threshold`` not None) surface of ``cloud`` in tiles of ``size``.
+    """The stitched, trimmed (``trim``, the rule, not None) surface of ``cloud`` in tiles of ``size``.
 
-    Normals are estimated in each tile when ``estimate_normals``, else the cloud's are used. The tasks
+    Each tile's Poisson is given one point per finest cell of ``depth`` (as the whole cloud's would be);
+    normals are estimated in each tile when ``estimate_normals``, else the cloud's are used. The tasks
     run on the Dask cluster at ``scheduler`` when given (one thread each: a worker runs as many
     tiles at once as it has threads), else in ``workers`` processes (default: ``settings.threads``), each
     Poisson with its share of the threads. Small pieces are removed after stitching, as in the
@@ -519,16 +575,19 @@ def tiled_surface(cloud: Mesh, settings: Reconstruction, depth: int, size: float
     grid = tile_grid(cloud.vertices, size)
     workers = workers or settings.threads
     threads = 1 if scheduler else max(1, settings.threads // workers)
-    tasks = tile_tasks(cloud, grid, settings, depth, threshold, not estimate_normals, threads)
+    tasks = tile_tasks(cloud, grid, settings, depth, trim, not estimate_normals, threads)
     results = run_tasks(tasks, workers, scheduler)
     cell = POISSON_SCALE * float(np.ptp(cloud.vertices, axis=0).max()) / 2 ** depth
     surface = stitch(results, grid, SEAM_TOLERANCE * cell)
-    if threshold is not None and settings.min_component_fraction > 0:
+    if trim is not None and settings.min_component_fraction > 0:
         keep = _largest_components(surface.faces, surface.n_vertices,
                                    max(1, int(settings.min_component_fraction * surface.n_faces)))
         surface = _compact(surface, surface.faces[keep])
         surface = surface.with_(normals=vertex_normals(surface.vertices, surface.faces))
-    return surface, Tiling(len(tasks), size, sum(r.poisson_faces for r in results))
+    given = sum(r.poisson_points for r in results)
+    reason = (f"{given:,} points given to Poisson in {len(results)} tiles (the overlaps in each), one per "
+              f"{cell / CELLS_PER_LEAF:.3g} cell (depth {depth}'s finest cells) where the cloud is denser")
+    return surface, Tiling(len(results), size, sum(r.poisson_faces for r in results), given, reason)
 
 
 def seam_boundary_edges(mesh: Mesh, grid: Grid, distance: float) -> int:

@@ -14,7 +14,7 @@ from publisher.config import project_from_dict
 from publisher.errors import ConfigError
 from publisher.stages import tiles as T
 from publisher.stages.qa import deviation
-from publisher.stages.reconstruct import local_spacing, point_spacing, reconstruct
+from publisher.stages.reconstruct import point_spacing, reconstruct
 from publisher.synthetic import fluted_column
 
 DEPTH = 8
@@ -61,11 +61,9 @@ def cell(cloud):
 
 @pytest.fixture(scope="module")
 def tasks(cloud, grid):
-    tree = cKDTree(cloud.vertices)
-    spacing = point_spacing(cloud.vertices, tree)
-    threshold = np.minimum(4 * np.clip(local_spacing(cloud.vertices, tree), spacing, 3 * spacing),
-                           0.01 * cloud.diagonal())
-    return T.tile_tasks(cloud, grid, Reconstruction(depth=DEPTH, threads=1), DEPTH, threshold, False, 1)
+    spacing = point_spacing(cloud.vertices, cKDTree(cloud.vertices))
+    rule = (spacing, 4.0, 0.01 * cloud.diagonal())
+    return list(T.tile_tasks(cloud, grid, Reconstruction(depth=DEPTH, threads=1), DEPTH, rule, False, 1))
 
 
 @pytest.fixture(scope="module")
