@@ -271,8 +271,9 @@ def main() -> None:
     parser.add_argument("--stop", type=int, default=0, help="SIGTERM during Poisson on a column of N points")
     parser.add_argument("--keep", help="work in this folder (kept) instead of a temporary one")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory(dir=args.keep) as tmp:
-        folder = Path(tmp)
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(args.keep or tmp)  # --keep: the builds stay there, to open their deliverables
+        folder.mkdir(parents=True, exist_ok=True)
         if args.calibrate:
             sizes = [int(v) for v in args.sizes.split(",")]
             for points, drop in [(n, 0) for n in sizes] + [(sizes[-1], 2)]:
