@@ -238,7 +238,7 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
     from .stages.tiles import tile_size_for
 
     cloud = Mesh(mesh.vertices, normals=mesh.normals)
-    faces = trial_faces(cloud, settings, index.depth)
+    faces = trial_faces(cloud, settings, index.depth, tree=index.tree)
     extent = float(np.ptp(mesh.vertices, axis=0).max())
     size = tile_size_for(mesh.n_vertices, extent, settings)
     if size is not None:  # each tile's Poisson has its share of the subsample, the workers' tiles at once

@@ -23,7 +23,7 @@ from ..meshlab import canonical_order, from_pymeshlab, meshset, snap_positions, 
 from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
-from .subsample import PoissonSample, poisson_sample
+from .subsample import PoissonSample, even_subsample, leaf_size, poisson_sample
 from .tiles import tile_size_for, tiled_surface
 
 __all__ = ["ReconstructionReport", "CloudIndex", "index_cloud", "reconstruct", "estimate_normals", "poisson", "trim",
@@ -100,26 +100,68 @@ def depth_for_density(extent: float, spacing: float) -> int:
     return int(min(DEPTHS[1], max(DEPTHS[0], round(ideal_depth(extent, spacing)))))
 
 
-def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int = 10_000) -> int:
-    """Faces of the trimmed surface of ``cloud`` at ``depth``, from a trial reconstruction of a subsample.
+TRIAL_POINTS = 10_000
+"""Points of each neighbourhood :func:`trial_faces` reconstructs (a cloud no larger is tried whole)."""
 
-    Each octree level fewer is matched by a quarter of the points (the cells per point stay the same),
-    so the trial reconstructs about ``points`` points (a seeded random choice) at a shallower depth and
-    its faces are multiplied by four per level.
+TRIAL_CROPS = 4
+"""Neighbourhoods :func:`trial_faces` reconstructs, around seeded random points of the cloud."""
+
+
+def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int = TRIAL_POINTS,
+                crops: int = TRIAL_CROPS, tree: cKDTree | None = None) -> int:
+    """Faces of the trimmed surface of ``cloud`` at ``depth``, from trial reconstructions of a few
+    neighbourhoods at the whole cloud's own cell size.
+
+    A cloud of at most ``points`` points is reconstructed whole. Otherwise ``crops`` neighbourhoods of
+    ``points`` points each (around seeded random points; ``tree`` the cloud's k-d tree, built when not
+    given) are reconstructed as a tile would be (the same Poisson subsample, cell size and trim rule),
+    and the faces per point of each one's inner half (by radius, away from the crop's own border) times
+    the cloud's points is the estimate. At the cell size itself, whatever makes faces (the scan's
+    noise, its density, its crevices) is in the trial: a subsample at a shallower depth would not see
+    noise near the cell size.
     """
-    levels = 0
-    while cloud.n_vertices / 4 ** (levels + 1) >= points and depth - levels > 5:
-        levels += 1
-    if levels:
-        rng = np.random.default_rng(0)
-        keep = np.sort(rng.choice(cloud.n_vertices, cloud.n_vertices // 4 ** levels, replace=False))
-        normals = None if cloud.normals is None else cloud.normals[keep]
-        cloud = Mesh(cloud.vertices[keep], normals=normals)
-    trial = settings.model_copy(update={"depth": depth - levels, "min_points": 4, "refine_neighbours": 0,
-                                        "tiles": "off",
-                                        "full_depth": min(settings.full_depth, depth - levels)})
-    surface, _ = reconstruct(cloud.with_(colors=None), trial)
-    return surface.n_faces * 4 ** levels
+    trial = settings.model_copy(update={"depth": depth, "min_points": 4, "refine_neighbours": 0, "tiles": "off",
+                                        "full_depth": min(settings.full_depth, depth)})
+    if cloud.n_vertices <= points:
+        surface, _ = reconstruct(cloud.with_(colors=None), trial)
+        return surface.n_faces
+    from .tiles import _tile_depth
+
+    vertices = cloud.vertices
+    tree = tree or cKDTree(vertices, copy_data=False)
+    extent = float(np.ptp(vertices, axis=0).max())
+    cell = leaf_size(extent, depth)
+    spacing = point_spacing(vertices, tree)
+    centroid = vertices.mean(axis=0)
+    rule = (spacing, settings.trim_spacing_factor, settings.trim_max_fraction * cloud.diagonal())
+    estimate = _needs_normals(cloud, settings)
+    ratios = []
+    for centre in np.random.default_rng(0).choice(cloud.n_vertices, crops, replace=False):
+        distance, near = tree.query(vertices[centre], k=points)
+        near = np.sort(near)
+        crop = vertices[near]
+        core = distance[-1] / 2
+        keep = even_subsample(crop, cell)
+        chosen = near if len(keep) >= 0.95 * len(crop) else near[keep]
+        given = vertices[chosen]
+        normals = (_oriented_normals(given, settings.normal_neighbours, settings.normal_smoothing, centre=centroid)
+                   if estimate else cloud.normals[chosen])
+        crop_depth, scale = _tile_depth(cell, float(np.ptp(crop, axis=0).max()))
+        try:
+            surface = _surface(*_poisson_arrays(given, normals, crop_depth, min(settings.full_depth, crop_depth),
+                                                settings.samples_per_node, settings.point_weight, settings.threads,
+                                                scale))
+            crop_tree = cKDTree(crop, copy_data=False)
+            if settings.trim:
+                surface = trim(surface, crop_tree, _Thresholds(crop, crop_tree, *rule), 0.0)
+        except StageError:
+            continue
+        centre_point = vertices[centre]
+        inner = np.linalg.norm(surface.vertices[surface.faces].mean(axis=1) - centre_point, axis=1) < core
+        ratios.append(np.count_nonzero(inner) / max(1, np.count_nonzero(distance < core)))
+    if not ratios:
+        raise StageError("no trial neighbourhood made a surface (are the normals consistent?)", where="reconstruct")
+    return int(round(float(np.mean(ratios)) * cloud.n_vertices))
 
 
 def _needs_normals(cloud: Mesh, settings: Reconstruction) -> bool:

@@ -117,12 +117,16 @@ def test_auto_depth_follows_the_density(small_column_cloud):
     assert 1 <= mesh.n_faces / small_column_cloud.n_vertices <= 4
 
 
-def test_trial_on_a_subsample_estimates_the_faces(surface, small_column_cloud):
-    from publisher.stages.reconstruct import trial_faces
+def test_trial_on_neighbourhoods_estimates_the_faces(surface, small_column_cloud):
+    from publisher.stages.reconstruct import TRIAL_POINTS, trial_faces
 
+    assert small_column_cloud.n_vertices > TRIAL_POINTS
     estimate = trial_faces(small_column_cloud, Reconstruction(threads=1), depth=8)
-    assert estimate != surface[0].n_faces                  # a quarter of the points at depth 7, not a copy
+    assert estimate != surface[0].n_faces                  # four neighbourhoods' faces per point, not a copy
     assert abs(estimate / surface[0].n_faces - 1) < 0.25
+    small = small_column_cloud.with_(vertices=small_column_cloud.vertices[::5], normals=None, colors=None)
+    whole, _ = reconstruct(small, Reconstruction(threads=1, depth=7, min_points=4, refine_neighbours=0))
+    assert trial_faces(small, Reconstruction(threads=1), depth=7) == whole.n_faces   # small: tried whole
 
 
 def test_vertices_the_grid_makes_coincide_do_not_leave_the_order_to_chance():
