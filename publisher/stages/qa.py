@@ -12,8 +12,9 @@ import pymeshlab
 
 from ..meshlab import meshset, to_pymeshlab
 from ..model import Deviation, Lod, Mesh
+from .slabs import SLAB_FACES, slabs_of
 
-__all__ = ["deviation", "measure_lods", "DeviationTarget", "surface_samples"]
+__all__ = ["deviation", "measure_lods", "DeviationTarget", "surface_samples", "MARGIN"]
 
 SEED = 0
 """Seed of the area-uniform samples of every level (the same samples for the same level)."""
@@ -32,34 +33,147 @@ def surface_samples(mesh: Mesh, n: int, seed: int = SEED) -> np.ndarray:
     return (1 - r1) * tri[:, 0] + r1 * (1 - r2) * tri[:, 1] + r1 * r2 * tri[:, 2]
 
 
-class DeviationTarget:
-    """The full mesh loaded into MeshLab once, to measure many levels against it."""
+MARGIN = 0.01
+"""How far past its slab, as a fraction of the full mesh's diagonal, the full surface is loaded to measure
+a slab's samples when the full mesh is cut into slabs (default 1 %). A level of detail lies within a
+few tenths of a per mille of the diagonal of its full mesh, so nearly every sample finds its closest point
+within the margin; a slab with a sample beyond it is measured again with twice the margin. A larger margin
+loads more faces with each slab, a smaller one measures more slabs twice."""
 
-    def __init__(self, full: Mesh) -> None:
+
+class DeviationTarget:
+    """The full mesh held to measure many levels against it.
+
+    A full mesh of at most ``max_faces`` faces is loaded into MeshLab once, whole. A larger one is cut
+    across its longest axis into slabs (:func:`publisher.stages.slabs.slabs_of`) and each level's samples
+    are measured slab by slab: a slab's samples against the full mesh's faces that reach within
+    ``margin`` (a fraction of the diagonal, :data:`MARGIN`) of the slab, one slab in MeshLab at a time.
+    A sample whose closest point on the full mesh is within the margin finds that same point among
+    those faces; MeshLab leaves out a sample with none within ``maxdist`` (the margin), so a slab that
+    lost one is measured again with twice the margin, and with every face once the margin covers the
+    mesh. The figures are those of the whole mesh, up to the order of MeshLab's sums.
+    """
+
+    def __init__(self, full: Mesh, max_faces: int = SLAB_FACES, margin: float = MARGIN) -> None:
         self.diagonal = full.diagonal()
-        self._ms = meshset(full.with_(colors=None, uvs=None, texture=None))
+        self._slabs = slabs_of(full, max_faces)
+        if self._slabs is None:
+            self._ms = meshset(full.with_(colors=None, uvs=None, texture=None))
+        else:
+            self._full = Mesh(full.vertices, full.faces)
+            self._extent = _face_extent(full, self._slabs.axis)
+            self.margin = margin * self.diagonal
 
     def measure(self, level: Mesh, samples: int | None = None) -> Deviation:
         """One-sided distance from ``level`` to the full mesh (see :func:`deviation`)."""
-        samples = int(samples or np.clip(2 * level.n_faces, 100_000, 400_000))
-        points = surface_samples(level, samples)
-        if level.n_vertices <= 200_000:
-            points = np.concatenate([level.vertices, points])
-        ms = self._ms
-        ms.add_mesh(to_pymeshlab(Mesh(points)))
-        level_id = ms.current_mesh_id()
-        try:
-            # every vertex of the sample cloud, no random choice of MeshLab's own
-            result = ms.get_hausdorff_distance(sampledmesh=level_id, targetmesh=0, samplevert=True,
-                                               sampleface=False, samplenum=len(points),
-                                               maxdist=pymeshlab.PercentageValue(100))
-        finally:
-            ms.set_current_mesh(level_id)
-            ms.delete_current_mesh()
-        mean, rms = float(result["mean"]), float(result["RMS"])
-        std = float(np.sqrt(max(rms * rms - mean * mean, 0.0)))
-        return Deviation(mean=mean, rms=rms, max=float(result["max"]), std=std, diagonal=self.diagonal,
-                         samples=int(result["n_samples"]))
+        points = _level_points(level, samples)
+        if self._slabs is not None:
+            return self._measure_in_slabs(points)
+        result = _hausdorff(self._ms, points, pymeshlab.PercentageValue(100))
+        return _deviation(float(result["mean"]), float(result["RMS"]), float(result["max"]),
+                          int(result["n_samples"]), self.diagonal)
+
+    def _measure_in_slabs(self, points: np.ndarray) -> Deviation:
+        """The deviation of ``points`` (n, 3) float64, each slab's samples measured on their own."""
+        slab_of = self._slabs.of_points(points)
+        parts = [self._measure_slab(k, points[slab_of == k]) for k in np.unique(slab_of)]
+        n = np.array([part["n_samples"] for part in parts], np.float64)
+        mean = np.array([part["mean"] for part in parts], np.float64)
+        rms = np.array([part["RMS"] for part in parts], np.float64)
+        total = n.sum()
+        return _deviation(float(np.dot(n, mean) / total), float(np.sqrt(np.dot(n, rms * rms) / total)),
+                          float(max(part["max"] for part in parts)), int(total), self.diagonal)
+
+    def _measure_slab(self, slab: int, points: np.ndarray) -> dict:
+        """MeshLab's Hausdorff result for ``points`` (p, 3), all in ``slab``, with every sample counted."""
+        lo, hi = self._slabs.bounds(slab)
+        margin = self.margin
+        while True:
+            keep = _faces_reaching(self._extent, lo - margin, hi + margin)
+            whole = bool(keep.all())
+            # with every face loaded, a reach no sample can exceed: the box of the mesh and the samples
+            reach = max(margin, _box_diagonal(self._full.vertices, points)) if whole else margin
+            result = _hausdorff(meshset(_compact(self._full, keep)), points, pymeshlab.PureValue(reach))
+            if int(result["n_samples"]) == len(points):
+                return result
+            if whole:
+                raise RuntimeError(f"deviation: MeshLab measured {result['n_samples']} of the {len(points)} "
+                                   f"samples of slab {slab} against the whole full mesh")
+            margin *= 2
+
+
+def _level_points(level: Mesh, samples: int | None) -> np.ndarray:
+    """(n, 3) float64 the sample points of ``level``: area-uniform samples (default twice its faces,
+    between 100,000 and 400,000), preceded by its vertices when it has at most 200,000."""
+    samples = int(samples or np.clip(2 * level.n_faces, 100_000, 400_000))
+    points = surface_samples(level, samples)
+    if level.n_vertices <= 200_000:
+        points = np.concatenate([level.vertices, points])
+    return points
+
+
+def _hausdorff(ms: pymeshlab.MeshSet, points: np.ndarray, maxdist) -> dict:
+    """MeshLab's Hausdorff result for every one of ``points`` (n, 3) against mesh 0 of ``ms``; samples
+    with no point of the mesh within ``maxdist`` are left out of it (``n_samples`` counts the others)."""
+    ms.add_mesh(to_pymeshlab(Mesh(points)))
+    level_id = ms.current_mesh_id()
+    try:
+        # every vertex of the sample cloud, no random choice of MeshLab's own
+        return ms.get_hausdorff_distance(sampledmesh=level_id, targetmesh=0, samplevert=True,
+                                         sampleface=False, samplenum=len(points), maxdist=maxdist)
+    finally:
+        ms.set_current_mesh(level_id)
+        ms.delete_current_mesh()
+
+
+def _deviation(mean: float, rms: float, max_: float, samples: int, diagonal: float) -> Deviation:
+    std = float(np.sqrt(max(rms * rms - mean * mean, 0.0)))
+    return Deviation(mean=mean, rms=rms, max=max_, std=std, diagonal=diagonal, samples=samples)
+
+
+def _face_extent(mesh: Mesh, axis: int, chunk: int = 1 << 20) -> tuple[np.ndarray, np.ndarray]:
+    """(m,) float32 twice: each face's lowest and highest vertex coordinate along ``axis``, rounded
+    outward, so that a test against them keeps at least the faces the float64 test would."""
+    x = mesh.vertices[:, axis]
+    low, high = np.empty(mesh.n_faces, np.float32), np.empty(mesh.n_faces, np.float32)
+    for start in range(0, mesh.n_faces, chunk):  # a chunk at a time: no (m, 3) float64 copy
+        corners = x[mesh.faces[start:start + chunk]]
+        low[start:start + chunk] = _rounded(corners.min(axis=1), down=True)
+        high[start:start + chunk] = _rounded(corners.max(axis=1), down=False)
+    return low, high
+
+
+def _rounded(values: np.ndarray, down: bool) -> np.ndarray:
+    """``values`` (k,) float64 as float32, rounded down (or up) to the next float32."""
+    near = values.astype(np.float32)
+    if down:
+        return np.where(near > values, np.nextafter(near, np.float32(-np.inf)), near)
+    return np.where(near < values, np.nextafter(near, np.float32(np.inf)), near)
+
+
+def _faces_reaching(extent: tuple[np.ndarray, np.ndarray], lo: float, hi: float) -> np.ndarray:
+    """(m,) bool the faces whose extent along the axis (see :func:`_face_extent`) meets [lo, hi]."""
+    low, high = extent
+    lo32 = _rounded(np.array([lo]), down=True)[0]
+    hi32 = _rounded(np.array([hi]), down=False)[0]
+    return (high >= lo32) & (low <= hi32)
+
+
+def _compact(mesh: Mesh, keep: np.ndarray) -> Mesh:
+    """The faces ``keep`` (m,) bool of ``mesh`` with only the vertices they use, in the same order."""
+    faces = mesh.faces[keep]
+    used = np.zeros(mesh.n_vertices, bool)
+    used[faces] = True
+    index = np.cumsum(used, dtype=np.int32) - 1
+    return Mesh(mesh.vertices[used], index[faces])
+
+
+def _box_diagonal(vertices: np.ndarray, points: np.ndarray) -> float:
+    """The diagonal of the box around ``vertices`` (n, 3) and ``points`` (p, 3), a little enlarged: no
+    distance between one and the other exceeds it, even in MeshLab's float32."""
+    lo = np.minimum(vertices.min(axis=0), points.min(axis=0))
+    hi = np.maximum(vertices.max(axis=0), points.max(axis=0))
+    return float(np.linalg.norm(hi - lo)) * 1.01
 
 
 def deviation(level: Mesh, full: Mesh, samples: int | None = None) -> Deviation:
