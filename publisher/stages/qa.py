@@ -35,10 +35,10 @@ def surface_samples(mesh: Mesh, n: int, seed: int = SEED) -> np.ndarray:
 
 MARGIN = 0.01
 """How far past its slab, as a fraction of the full mesh's diagonal, the full surface is loaded to measure
-a slab's samples when the full mesh is cut into slabs (default 1 %). A level of detail lies within a
-few tenths of a per mille of the diagonal of its full mesh, so nearly every sample finds its closest point
-within the margin; a slab with a sample beyond it is measured again with twice the margin. A larger margin
-loads more faces with each slab, a smaller one measures more slabs twice."""
+a slab's samples when the full mesh is cut into slabs (default 1 %). Levels of detail lie within
+millimetres of their full mesh, far inside it, so a slab is nearly always measured once; a slab with a
+sample beyond the margin is measured again with twice the margin. A larger margin loads more faces with
+each slab (the faces within a margin of both its sides), a smaller one measures more slabs twice."""
 
 
 class DeviationTarget:
@@ -60,7 +60,7 @@ class DeviationTarget:
         if self._slabs is None:
             self._ms = meshset(full.with_(colors=None, uvs=None, texture=None))
         else:
-            self._full = Mesh(full.vertices, full.faces)
+            self._full = full
             self._extent = _face_extent(full, self._slabs.axis)
             self.margin = margin * self.diagonal
 
