@@ -64,6 +64,10 @@ class DeviationTarget:
             self._extent = _face_extent(full, self._slabs.axis)
             self.margin = margin * self.diagonal
 
+    @property
+    def in_slabs(self) -> bool:
+        return self._slabs is not None
+
     def measure(self, level: Mesh, samples: int | None = None) -> Deviation:
         """One-sided distance from ``level`` to the full mesh (see :func:`deviation`)."""
         points = _level_points(level, samples)
@@ -73,10 +77,36 @@ class DeviationTarget:
         return _deviation(float(result["mean"]), float(result["RMS"]), float(result["max"]),
                           int(result["n_samples"]), self.diagonal)
 
+    def measure_many(self, levels: list[Mesh]) -> list[Deviation]:
+        """:meth:`measure` of each of ``levels``; in slabs, each slab is loaded once for all of them."""
+        if self._slabs is None:
+            return [self.measure(level) for level in levels]
+        points = [_level_points(level, None) for level in levels]
+        slab_of = [self._slabs.of_points(p) for p in points]
+        parts: list[list[dict]] = [[] for _ in levels]
+        for slab in range(self._slabs.count):
+            chosen = [p[k == slab] for p, k in zip(points, slab_of)]
+            if not any(len(c) for c in chosen):
+                continue
+            lo, hi = self._slabs.bounds(slab)
+            ms = meshset(_compact(self._full, _faces_reaching(self._extent, lo - self.margin, hi + self.margin)))
+            for i, mine in enumerate(chosen):
+                if not len(mine):
+                    continue
+                result = _hausdorff(ms, mine, pymeshlab.PureValue(self.margin))
+                if int(result["n_samples"]) < len(mine):  # a sample beyond the margin: wider, on its own
+                    result = self._measure_slab(slab, mine, 2 * self.margin)
+                parts[i].append(result)
+            del ms
+        return [self._combined(p) for p in parts]
+
     def _measure_in_slabs(self, points: np.ndarray) -> Deviation:
         """The deviation of ``points`` (n, 3) float64, each slab's samples measured on their own."""
         slab_of = self._slabs.of_points(points)
-        parts = [self._measure_slab(k, points[slab_of == k]) for k in np.unique(slab_of)]
+        return self._combined([self._measure_slab(k, points[slab_of == k]) for k in np.unique(slab_of)])
+
+    def _combined(self, parts: list[dict]) -> Deviation:
+        """One deviation from the slabs' Hausdorff results (each counting its own samples)."""
         n = np.array([part["n_samples"] for part in parts], np.float64)
         mean = np.array([part["mean"] for part in parts], np.float64)
         rms = np.array([part["RMS"] for part in parts], np.float64)
@@ -84,10 +114,11 @@ class DeviationTarget:
         return _deviation(float(np.dot(n, mean) / total), float(np.sqrt(np.dot(n, rms * rms) / total)),
                           float(max(part["max"] for part in parts)), int(total), self.diagonal)
 
-    def _measure_slab(self, slab: int, points: np.ndarray) -> dict:
-        """MeshLab's Hausdorff result for ``points`` (p, 3), all in ``slab``, with every sample counted."""
+    def _measure_slab(self, slab: int, points: np.ndarray, margin: float | None = None) -> dict:
+        """MeshLab's Hausdorff result for ``points`` (p, 3), all in ``slab``, with every sample counted
+        (from ``margin``, default the target's, doubled until none is left out)."""
         lo, hi = self._slabs.bounds(slab)
-        margin = self.margin
+        margin = margin or self.margin
         while True:
             keep = _faces_reaching(self._extent, lo - margin, hi + margin)
             whole = bool(keep.all())
@@ -192,6 +223,13 @@ def measure_lods(lods: list[Lod], progress=None) -> list[Lod]:
     target = DeviationTarget(full)
     out = [Lod(lods[0].name, full, lods[0].method, lods[0].parameters,
                Deviation(0.0, 0.0, 0.0, 0.0, full.diagonal(), 0))]
+    if target.in_slabs:  # every level measured slab by slab, each slab loaded once
+        deviations = target.measure_many([lod.mesh for lod in lods[1:]])
+        for lod, measured in zip(lods[1:], deviations):
+            out.append(Lod(lod.name, lod.mesh, lod.method, lod.parameters, measured))
+            if progress is not None:
+                progress()
+        return out
     for lod in lods[1:]:
         out.append(Lod(lod.name, lod.mesh, lod.method, lod.parameters, target.measure(lod.mesh)))
         if progress is not None:

@@ -7,8 +7,8 @@ box grown by a margin of ``tile_overlap`` Poisson cells, keeps one point per fin
 with the cell size the whole cloud would have at the chosen depth (the depth and MeshLab's cube scale
 are chosen per tile so that the cube's side over 2^depth is the same), trims the invented surface with
 the whole cloud's rule against every point of the tile and clips the surface exactly to its core box.
-The tasks are made one at a time as workers become free, so the parent never holds every tile's copy. Poisson's own distortion
-near the end of a tile's points lies in the margin, which the clip discards.
+Poisson's own distortion near the end of a tile's points lies in the margin, which the clip discards.
+The tasks are made one at a time as workers become free, so the parent never holds every tile's copy.
 
 Stitching (:func:`stitch`): the clip leaves each tile's border on a tile plane as polylines lying
 exactly in that plane; two neighbouring tiles' polylines are two reconstructions of the same curve, a

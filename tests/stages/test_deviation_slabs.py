@@ -106,3 +106,26 @@ def test_a_level_inside_one_slab_loads_one_slab(full, loads):
     sliced = DeviationTarget(full, max_faces=full.n_faces // 5).measure(level, SAMPLES)
     _assert_same(sliced, whole, level)
     assert len(loads) == 1 and loads[0] < full.n_faces // 2
+
+
+def test_many_levels_load_each_slab_once(full, loads):
+    """``measure_many`` (the deviation stage's): every slab loaded once for all the levels, each level's
+    figures those of the whole mesh; a level with a far blob still measured again, not lost."""
+    levels = [_grid(0.0, 3.0, 37, 0.0, 1.0, 13), _grid(0.0, 3.0, 13, 0.0, 1.0, 5),
+              _joined(_grid(0.0, 3.0, 19, 0.0, 1.0, 7), _blob([1.5, 0.5, 0.6]))]
+    whole_target = DeviationTarget(full)
+    whole = [whole_target.measure(level) for level in levels]
+    del loads[:]
+    target = DeviationTarget(full, max_faces=full.n_faces // 5)
+    many = target.measure_many(levels)
+    together = len(loads)
+    del loads[:]
+    for level in levels:                # one by one: each level loads every slab (they all span the axis)
+        target.measure(level)
+    count = slabs_of(full, full.n_faces // 5).count
+    assert together == len(loads) - 2 * count > count  # each slab once for the three, the wider ones as before
+    for sliced, measured, level in zip(many, whole, levels):
+        assert sliced.samples == measured.samples == len(_level_points(level, None))
+        assert sliced.max == measured.max
+        assert sliced.mean == pytest.approx(measured.mean, rel=1e-7, abs=0)
+    assert DeviationTarget(full).measure_many(levels) == whole  # whole: as measure
