@@ -235,14 +235,14 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
         return estimate(mesh_workload(mesh.n_vertices, mesh.n_faces, held), limit, threads=threads), None
     from .model import Mesh
     from .stages.reconstruct import trial_faces
-    from .stages.tiles import tile_size_for
+    from .stages.tiles import fullest_tile_points, tile_size_for
 
     cloud = Mesh(mesh.vertices, normals=mesh.normals)
     faces = trial_faces(cloud, settings, index.depth, tree=index.tree)
-    extent = float(np.ptp(mesh.vertices, axis=0).max())
-    size = tile_size_for(mesh.n_vertices, extent, settings)
-    if size is not None:  # each tile's Poisson has its share of the subsample, the workers' tiles at once
-        share = min(1.0, (threads or settings.threads) * (size / extent) ** 2 * TILE_OVERLAP_SHARE)
+    size = tile_size_for(mesh.vertices, settings)
+    if size is not None:  # each tile's Poisson has its share of the subsample, the workers' fullest tiles at once
+        fullest = fullest_tile_points(mesh.vertices, size)
+        share = min(1.0, (threads or settings.threads) * fullest * TILE_OVERLAP_SHARE / mesh.n_vertices)
         workload = Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth, share)
         return estimate(workload, limit, threads=threads), None
     plan = estimate(Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth),

@@ -483,7 +483,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
     thresholds = _Thresholds(points, tree, spacing, settings.trim_spacing_factor,
                              settings.trim_max_fraction * diagonal)
     tiling = None
-    size = tile_size_for(cloud.n_vertices, float(np.ptp(points, axis=0).max()), settings)
+    size = tile_size_for(points, settings)
     if size is None:
         given = cloud if sample.indices is None else Mesh(
             points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])

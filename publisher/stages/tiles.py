@@ -47,9 +47,9 @@ from ..model import Mesh
 from ..segmentation.borders import weld
 from .subsample import CELLS_PER_LEAF, POISSON_SCALE, even_subsample
 
-__all__ = ["TILE_POINTS", "POISSON_SCALE", "tile_size_for", "Grid", "tile_grid", "TileTask", "TileSurface",
-           "tile_tasks", "reconstruct_tile", "clip_to_box", "run_tasks", "stitch", "Tiling", "tiled_surface",
-           "seam_boundary_edges"]
+__all__ = ["TILE_POINTS", "POISSON_SCALE", "tile_size_for", "fullest_tile_points", "Grid", "tile_grid", "TileTask",
+           "TileSurface", "tile_tasks", "reconstruct_tile", "clip_to_box", "run_tasks", "stitch", "Tiling",
+           "tiled_surface", "seam_boundary_edges"]
 
 TILE_POINTS = 5_000_000
 """With ``tiles = "auto"``, clouds of more points than this are tiled, into tiles of about this many
@@ -61,23 +61,47 @@ SEAM_TOLERANCE = 3.0
 a grid line welded)."""
 
 
-def tile_size_for(cloud_points: int, extent: float, settings: Reconstruction) -> float | None:
-    """The tile edge length for a cloud of ``cloud_points`` points whose bounding box's largest side is
-    ``extent``, or None to reconstruct it whole.
+def tile_size_for(points: np.ndarray, settings: Reconstruction, tile_points: int | None = None) -> float | None:
+    """The tile edge length for the cloud ``points`` (n, 3) float64, or None to reconstruct it whole.
 
-    "off": None; a number: that size; "auto": None up to :data:`TILE_POINTS` points, else the size whose
-    tiles hold about that many points if the surface spreads over its largest extent (points grow with
-    the area, the square of the size). None as well when one tile would hold the whole cloud."""
+    "off": None; a number: that size; "auto": None up to ``tile_points`` (default :data:`TILE_POINTS`)
+    points, else the largest size (a step of 0.8 at a time from the largest side) whose fullest tile
+    holds at most that many points, counted on an even sample of the cloud: a facade's points spread
+    over two axes, a column's along one. None as well when one tile would hold the whole cloud."""
     tiles = settings.tiles
+    tile_points = TILE_POINTS if tile_points is None else tile_points
+    extent = float(np.ptp(points, axis=0).max()) if len(points) else 0.0
     if tiles == "off" or extent <= 0:
         return None
-    if tiles == "auto":
-        if cloud_points <= TILE_POINTS:
-            return None
-        size = extent * math.sqrt(TILE_POINTS / cloud_points)
-    else:
+    if tiles != "auto":
         size = float(tiles)
-    return size if size < extent else None
+        return size if size < extent else None
+    if len(points) <= tile_points:
+        return None
+    box = points.min(axis=0), points.max(axis=0)
+    size = extent
+    while True:
+        size *= 0.8
+        if fullest_tile_points(points, size, box=box) <= tile_points:
+            return size
+
+
+def fullest_tile_points(points: np.ndarray, size: float, sample: int = 200_000,
+                        box: tuple[np.ndarray, np.ndarray] | None = None) -> int:
+    """About how many of ``points`` (n, 3) the fullest tile's core holds in tiles of ``size`` (counted
+    on an even sample of about ``sample`` points; ``box`` the points' (min, max) when known)."""
+    step = max(1, len(points) // sample)
+    lo, hi = box if box is not None else (points.min(axis=0), points.max(axis=0))
+    return _fullest_tile(points[::step], _grid_of_box(lo, hi, size)) * step
+
+
+def _fullest_tile(points: np.ndarray, grid: Grid) -> int:
+    """The most of ``points`` (n, 3) in one tile's core of ``grid``."""
+    cells = [np.clip(np.searchsorted(b[1:-1], points[:, a], side="right"), 0, len(b) - 2)
+             for a, b in enumerate(grid.bounds)]
+    counts = grid.counts
+    _, per_tile = np.unique((cells[0] * counts[1] + cells[1]) * counts[2] + cells[2], return_counts=True)
+    return int(per_tile.max())
 
 
 @dataclass(frozen=True)
@@ -106,7 +130,10 @@ class Grid:
 def tile_grid(vertices: np.ndarray, size: float) -> Grid:
     """The grid of tiles no larger than ``size`` along any axis, evenly dividing the bounding box of
     ``vertices`` (n, 3) float64."""
-    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    return _grid_of_box(vertices.min(axis=0), vertices.max(axis=0), size)
+
+
+def _grid_of_box(lo: np.ndarray, hi: np.ndarray, size: float) -> Grid:
     counts = np.maximum(1, np.ceil((hi - lo) / size).astype(int))
     return Grid(tuple(np.linspace(lo[a], hi[a], counts[a] + 1) for a in range(3)))
 

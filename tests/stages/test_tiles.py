@@ -143,15 +143,21 @@ def test_each_tile_has_the_whole_clouds_cell_size(tasks, cell):
         assert T.POISSON_SCALE <= task.scale < 2 * T.POISSON_SCALE
 
 
-def test_auto_tiles_only_clouds_larger_than_a_tile():
+def test_auto_tiles_hold_at_most_a_tiles_points_whatever_the_shape(cloud):
+    """A column's points spread along its height: "auto" cuts it until the fullest tile holds at most
+    the tile's points (counted), not by the area rule a facade would follow."""
     settings = Reconstruction()
     assert settings.tiles == "auto"
-    assert T.tile_size_for(T.TILE_POINTS, 3.0, settings) is None
-    size = T.tile_size_for(4 * T.TILE_POINTS, 3.0, settings)
-    assert size == pytest.approx(1.5)
-    assert T.tile_size_for(10 * T.TILE_POINTS, 3.0, Reconstruction(tiles="off")) is None
-    assert T.tile_size_for(1000, 3.0, Reconstruction(tiles=0.5)) == 0.5
-    assert T.tile_size_for(1000, 3.0, Reconstruction(tiles=5)) is None   # one tile: the cloud whole
+    n = cloud.n_vertices
+    assert T.tile_size_for(cloud.vertices, settings, tile_points=n) is None
+    for share in (2, 5):
+        size = T.tile_size_for(cloud.vertices, settings, tile_points=n // share)
+        grid = T.tile_grid(cloud.vertices, size)
+        assert T._fullest_tile(cloud.vertices, grid) <= 1.05 * n // share
+        assert T._fullest_tile(cloud.vertices, T.tile_grid(cloud.vertices, size / 0.8)) > 0.95 * n // share
+    assert T.tile_size_for(cloud.vertices, Reconstruction(tiles="off"), tile_points=10) is None
+    assert T.tile_size_for(cloud.vertices, Reconstruction(tiles=0.5)) == 0.5
+    assert T.tile_size_for(cloud.vertices, Reconstruction(tiles=5)) is None   # one tile: the cloud whole
 
 
 @pytest.mark.parametrize("value", ["big", 0, -2.5, True])
