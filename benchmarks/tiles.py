@@ -108,9 +108,32 @@ def compare(args) -> None:
         print(f"| {row['kind']} | {row['seconds']:.1f} | {row['own_gib']:.2f} | {row['child_gib']:.2f} | "
               f"{row['faces']:,} | {row['tiles']} | {mean} | {rms} | {mean_back} | "
               f"{seam_boundary_edges(mesh, grid, cell)} |")
+    bands = sample_bands()
+    print("\nSegments by the sample's own band rules (samples/column/publisher.toml): each one's share of the "
+          "surface's area, %\n")
+    print("| run | " + " | ".join(name for name, _, _ in bands) + " |")
+    print("|---|" + "---:|" * len(bands))
+    for row in rows:
+        print(f"| {row['kind']} | " + " | ".join(f"{100 * share:.3f}" for share in band_shares(row["mesh"], bands))
+              + " |")
     same = np.array_equal(rows[1]["mesh"].vertices, rows[2]["mesh"].vertices) and \
         np.array_equal(rows[1]["mesh"].faces, rows[2]["mesh"].faces)
     print(f"\npool and Dask surfaces identical: {same}")
+
+
+def sample_bands() -> list[tuple[str, float, float]]:
+    """(id, min, max) along z of each segment of the bundled sample (its rules are all z bands)."""
+    import tomllib
+
+    project = tomllib.loads((REPO / "samples" / "column" / "publisher.toml").read_text())
+    return [(s["id"], s["rule"].get("min", -np.inf), s["rule"].get("max", np.inf)) for s in project["segments"]]
+
+
+def band_shares(mesh: Mesh, bands) -> list[float]:
+    """Each band's share of ``mesh``'s area (faces by their centroid's z)."""
+    area = mesh.face_areas()
+    z = mesh.vertices[mesh.faces, 2].mean(axis=1)
+    return [float(area[(z >= lo) & (z < hi)].sum() / area.sum()) for _, lo, hi in bands]
 
 
 def main() -> None:
