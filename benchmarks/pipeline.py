@@ -80,6 +80,10 @@ class CallClock:
         for module in ("publisher.stages.reconstruct", "publisher.stages.lods", "publisher.stages.bake"):
             mod = __import__(module, fromlist=["run_in_child"])
             mod.run_in_child = publisher.child.run_in_child
+        # tiles run in pool (or Dask) workers: normals, Poisson, the trim and the clip of each tile
+        import publisher.stages.tiles
+
+        self.wrap(publisher.stages.tiles, "run_tasks")
 
         skip = {"set_verbosity", "current_mesh", "mesh", "add_mesh", "number_meshes", "mesh_number",
                 "set_current_mesh", "current_mesh_id"}
@@ -111,7 +115,7 @@ def project_for(name: str, folder: Path, points: int | None, threads: int) -> Pa
     return project
 
 
-def child(name: str, points: int | None, threads: int) -> dict:
+def child(name: str, points: int | None, threads: int, keep: str | None = None) -> dict:
     from publisher.config import load_project
     from publisher.pipeline import build
     from publisher.progress import Display, peak_rss_bytes
@@ -125,29 +129,36 @@ def child(name: str, points: int | None, threads: int) -> dict:
         def __init__(self):
             super().__init__()
             self.calls: dict[str, float] = {}
+            self.tree_peaks: dict[str, int] = {}
 
         @contextmanager
         def _bar(self, stage_name, total):
             before = clock.seconds
+            sampler.peak = sampler.last  # the processes' peak while this stage runs
             yield lambda: None
             self.calls[stage_name] = clock.seconds - before
+            self.tree_peaks[stage_name] = max(sampler.peak, sampler.last)
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        out = Path(keep) / f"{name}-{points or 'sample'}" if keep else tmp / "out"  # --keep: to open them
+        out.parent.mkdir(parents=True, exist_ok=True)
         project = load_project(project_for(name, tmp, points, threads))
         project = project.model_copy(update={"reconstruct": project.reconstruct.model_copy(
             update={"threads": threads})})
-        display = ClockedDisplay()
         sampler = TreeMemory()
+        display = ClockedDisplay()
         start = time.perf_counter()
         with sampler:
-            result = build(project, tmp / "out", display)
+            result = build(project, out, display)
         total = time.perf_counter() - start
         bare = {} if points and points > BARE_POINTS else bare_script(project, tmp / "bare", threads)
-    return {"name": name, "total": total, "peak_rss": max(peak_rss_bytes(), sampler.peak),
+    peaks = display.tree_peaks
+    return {"name": name, "total": total, "peak_rss": max(peak_rss_bytes(), sampler.overall),
             "stages": [{"name": t.name, "seconds": t.seconds, "calls": display.calls.get(t.name, 0.0),
-                        "peak_rss": t.peak_rss} for t in display.timings],
-            "faces": result.levels[0].faces, "points": result.input_points, "bare": bare}
+                        "peak_rss": peaks.get(t.name) or t.peak_rss} for t in display.timings],
+            "faces": result.levels[0].faces, "points": result.input_points, "bare": bare,
+            "reconstruction": result.reconstruction}
 
 
 BARE_POINTS = 5_000_000
@@ -159,7 +170,9 @@ class TreeMemory:
     """The peak resident memory of this process and its child processes together, sampled every 0.2 s."""
 
     def __init__(self) -> None:
-        self.peak = 0
+        self.peak = 0      # since the last reset (a stage's)
+        self.overall = 0   # the whole run's
+        self.last = 0      # the latest sample
         self._stop = False
 
     def _run(self) -> None:
@@ -168,7 +181,8 @@ class TreeMemory:
         me = psutil.Process()
         while not self._stop:
             try:
-                self.peak = max(self.peak, sum(p.memory_info().rss for p in [me, *me.children(recursive=True)]))
+                now = sum(p.memory_info().rss for p in [me, *me.children(recursive=True)])
+                self.peak, self.overall, self.last = max(self.peak, now), max(self.overall, now), now
             except psutil.Error:
                 pass
             time.sleep(0.2)
@@ -241,9 +255,12 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--points", type=int, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--keep", help="write each build's deliverables under this folder (to open them)")
+    parser.add_argument("--runs", type=Path, default=REPO / "benchmarks" / "plan-runs",
+                        help="where --large saves its measurement for the plan (benchmarks/plan.py --fit)")
     args = parser.parse_args()
     if args.child:
-        print(json.dumps(child(args.child, args.points, args.threads)))
+        print(json.dumps(child(args.child, args.points, args.threads, args.keep), default=_plain))
         return
     names = [name for name in args.scans.split(",") if name]
     runs = [(name, None) for name in names if name == "column" or (DATA / SCANS[name][0]).exists()]
@@ -254,6 +271,8 @@ def main() -> None:
         cmd = [sys.executable, __file__, "--child", name, "--threads", str(args.threads)]
         if points:
             cmd += ["--points", str(points)]
+        if args.keep:
+            cmd += ["--keep", args.keep]
         done = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
         if done.returncode:
             print(f"{name}: failed\n{done.stderr[-2000:]}", file=sys.stderr)
@@ -261,9 +280,32 @@ def main() -> None:
         result = json.loads(done.stdout.strip().splitlines()[-1])
         if points:
             result["name"] = f"column {points:,} pts"
+            save_plan_run(result, args.runs)
         results.append(result)
         print_one(result)
     print_summary(results)
+
+
+def _plain(value):
+    """JSON for the build's dataclasses (the reconstruction report)."""
+    from dataclasses import asdict
+
+    return asdict(value)
+
+
+def save_plan_run(result: dict, runs: Path) -> None:
+    """The large build as a measurement of the plan's calibration (the shape benchmarks/plan.py saves):
+    the workload, every stage's seconds and peak (the processes together), wall and peak."""
+    recon = result.get("reconstruction") or {}
+    points = result["points"]
+    workload = {"points": points, "scan_bytes": 28 * points, "poisson_points": recon.get("poisson_points", 0),
+                "faces": result["faces"], "depth": recon.get("depth")}
+    saved = {"workload": workload,
+             "stages": {s["name"]: {"seconds": s["seconds"], "peak": s["peak_rss"]} for s in result["stages"]},
+             "wall": result["total"], "peak": result["peak_rss"], "notes": [], "laz": False,
+             "date": time.strftime("%Y-%m-%d %H:%M"), "load": os.getloadavg()[0], "by": "pipeline.py --large"}
+    runs.mkdir(parents=True, exist_ok=True)
+    (runs / f"{points}-0.json").write_text(json.dumps(saved, indent=1))
 
 
 def print_one(r: dict) -> None:

@@ -101,30 +101,57 @@ def depth_for_density(extent: float, spacing: float) -> int:
 
 
 TRIAL_POINTS = 10_000
-"""Points of each neighbourhood :func:`trial_faces` reconstructs (a cloud no larger is tried whole)."""
+"""Points a trial of :func:`trial_faces` reconstructs (the subsample, or each neighbourhood)."""
 
 TRIAL_CROPS = 4
 """Neighbourhoods :func:`trial_faces` reconstructs, around seeded random points of the cloud."""
 
+CROPS_FROM = 1_000_000
+"""Clouds of at least this many points are tried on neighbourhoods at their own cell size (four Poisson
+calls of :data:`TRIAL_POINTS` points, seconds a build does not miss); smaller ones on one subsample at a
+shallower depth (a second), where the depth's cells are far larger than the noise."""
+
 
 def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int = TRIAL_POINTS,
-                crops: int = TRIAL_CROPS, tree: cKDTree | None = None) -> int:
-    """Faces of the trimmed surface of ``cloud`` at ``depth``, from trial reconstructions of a few
-    neighbourhoods at the whole cloud's own cell size.
+                crops: int = TRIAL_CROPS, tree: cKDTree | None = None, crops_from: int = CROPS_FROM) -> int:
+    """Faces of the trimmed surface of ``cloud`` at ``depth``, from trial reconstructions.
 
-    A cloud of at most ``points`` points is reconstructed whole. Otherwise ``crops`` neighbourhoods of
-    ``points`` points each (around seeded random points; ``tree`` the cloud's k-d tree, built when not
-    given) are reconstructed as a tile would be (the same Poisson subsample, cell size and trim rule),
-    and the faces per point of each one's inner half (by radius, away from the crop's own border) times
-    the cloud's points is the estimate. At the cell size itself, whatever makes faces (the scan's
-    noise, its density, its crevices) is in the trial: a subsample at a shallower depth would not see
-    noise near the cell size.
+    A cloud of at most ``points`` points is reconstructed whole. One of fewer than ``crops_from``: a
+    seeded random subsample of about ``points`` points at a shallower depth (each level fewer is matched
+    by a quarter of the points), its faces multiplied by four per level. A larger one: ``crops``
+    neighbourhoods of ``points`` points each (around seeded random points; ``tree`` the cloud's k-d
+    tree, built when not given) are reconstructed as a tile would be (the same Poisson subsample, cell
+    size and trim rule), and the faces per point of each one's inner half (by radius, away from the
+    crop's own border) times the cloud's points is the estimate. At the cell size itself, whatever makes
+    faces (the scan's noise, its density, its crevices) is in the trial: a subsample at a shallower
+    depth does not see noise near the cell size (5.5M faces estimated for the 19M of a 20M-point column).
     """
     trial = settings.model_copy(update={"depth": depth, "min_points": 4, "refine_neighbours": 0, "tiles": "off",
                                         "full_depth": min(settings.full_depth, depth)})
     if cloud.n_vertices <= points:
         surface, _ = reconstruct(cloud.with_(colors=None), trial)
         return surface.n_faces
+    if cloud.n_vertices < crops_from:
+        return _subsample_trial(cloud, trial, depth, points)
+    return _crop_trial(cloud, settings, depth, points, crops, tree)
+
+
+def _subsample_trial(cloud: Mesh, trial: Reconstruction, depth: int, points: int) -> int:
+    """:func:`trial_faces` on one subsample at a shallower depth."""
+    levels = 0
+    while cloud.n_vertices / 4 ** (levels + 1) >= points and depth - levels > 5:
+        levels += 1
+    rng = np.random.default_rng(0)
+    keep = np.sort(rng.choice(cloud.n_vertices, cloud.n_vertices // 4 ** levels, replace=False))
+    fewer = Mesh(cloud.vertices[keep], normals=None if cloud.normals is None else cloud.normals[keep])
+    shallower = trial.model_copy(update={"depth": depth - levels, "full_depth": min(trial.full_depth, depth - levels)})
+    surface, _ = reconstruct(fewer, shallower)
+    return surface.n_faces * 4 ** levels
+
+
+def _crop_trial(cloud: Mesh, settings: Reconstruction, depth: int, points: int, crops: int,
+                tree: cKDTree | None) -> int:
+    """:func:`trial_faces` on neighbourhoods at the cloud's own cell size."""
     from .tiles import _tile_depth
 
     vertices = cloud.vertices

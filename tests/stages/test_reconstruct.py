@@ -121,9 +121,12 @@ def test_trial_on_neighbourhoods_estimates_the_faces(surface, small_column_cloud
     from publisher.stages.reconstruct import TRIAL_POINTS, trial_faces
 
     assert small_column_cloud.n_vertices > TRIAL_POINTS
-    estimate = trial_faces(small_column_cloud, Reconstruction(threads=1), depth=8)
-    assert estimate != surface[0].n_faces                  # four neighbourhoods' faces per point, not a copy
-    assert abs(estimate / surface[0].n_faces - 1) < 0.25
+    on_crops = trial_faces(small_column_cloud, Reconstruction(threads=1), depth=8, crops_from=0)
+    assert on_crops != surface[0].n_faces                  # four neighbourhoods' faces per point, not a copy
+    assert abs(on_crops / surface[0].n_faces - 1) < 0.25
+    on_subsample = trial_faces(small_column_cloud, Reconstruction(threads=1), depth=8)   # under a million
+    assert on_subsample not in (on_crops, surface[0].n_faces)
+    assert abs(on_subsample / surface[0].n_faces - 1) < 0.25
     small = small_column_cloud.with_(vertices=small_column_cloud.vertices[::5], normals=None, colors=None)
     whole, _ = reconstruct(small, Reconstruction(threads=1, depth=7, min_points=4, refine_neighbours=0))
     assert trial_faces(small, Reconstruction(threads=1), depth=7) == whole.n_faces   # small: tried whole
