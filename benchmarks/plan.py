@@ -185,10 +185,18 @@ def stop_during_poisson(points: int, folder: Path, after: float = 30.0) -> None:
     child.wait()
     took = time.perf_counter() - sent
     left = sorted(p.name for p in out.parent.iterdir() if p.name.startswith(out.name))
-    strays = [p.pid for p in children if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+    def alive() -> list:
+        return [p for p in children if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+    strays = [(p.pid, " ".join(p.cmdline())[-60:]) for p in alive()]
+    while alive() and time.perf_counter() - sent < 30:
+        time.sleep(0.1)
+    gone = time.perf_counter() - sent
     print(f"\n## SIGTERM {after:.0f} s into the reconstruction of {points:,} points (child: {inside})")
     print(f"exit code {child.returncode} after {took:.1f} s; left beside the output: {left or 'nothing'}; "
-          f"child processes still running: {strays or 'none'}")
+          f"child processes still running at the exit: {strays or 'none'}; "
+          f"{'all gone' if not alive() else 'still running'} {gone:.1f} s after the signal")
 
 
 def fit(runs_folder: Path) -> None:
