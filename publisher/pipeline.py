@@ -123,17 +123,17 @@ def cloud_of(scan: Scan, project: Project) -> Mesh | None:
     return None
 
 
-def surface_of(scan: Scan, project: Project, index: CloudIndex | None = None, scheduler: str | None = None
-               ) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
+def surface_of(scan: Scan, project: Project, index: CloudIndex | None = None, scheduler: str | None = None,
+               progress=None) -> tuple[Mesh, Mesh | None, ReconstructionReport | None]:
     """The full-resolution surface: the input mesh itself, or the reconstruction of a point cloud (its
     tiles on the Dask cluster at ``scheduler`` when given).
 
-    index : the cloud's spatial index, when the plan has made it
+    index : the cloud's spatial index, when the plan has made it; progress : a step per tile done
     Returns (surface, the cloud it was reconstructed from or None, the reconstruction report or None).
     """
     cloud = cloud_of(scan, project)
     if cloud is not None:
-        surface, report = reconstruct(cloud, project.reconstruct, index, scheduler=scheduler)
+        surface, report = reconstruct(cloud, project.reconstruct, index, scheduler=scheduler, progress=progress)
         return surface, cloud, report
     return scan.mesh, None, None
 
@@ -163,8 +163,8 @@ def prepare_surface(project: Project, project_file: Path | None, display: Displa
                           label_inputs=per_segment)
     with display.stage("plan"):
         index = plan_surface(scan, project, display)
-    with display.stage("reconstruct"):
-        full, cloud, report = surface_of(scan, project, index, scheduler)
+    with display.stage("reconstruct", total=index.tiles if index is not None and index.tiles else None) as step:
+        full, cloud, report = surface_of(scan, project, index, scheduler, progress=step)
     project = resolve_up_axis(project, full, scan)  # "auto" -> the estimated axis, for every later stage
     return Surface(project, scan, full, cloud, report)
 

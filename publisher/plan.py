@@ -235,11 +235,11 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
         return estimate(mesh_workload(mesh.n_vertices, mesh.n_faces, held), limit, threads=threads), None
     from .model import Mesh
     from .stages.reconstruct import trial_faces
-    from .stages.tiles import fullest_tile_points, tile_size_for
+    from .stages.tiles import fullest_tile_points
 
     cloud = Mesh(mesh.vertices, normals=mesh.normals)
     faces = trial_faces(cloud, settings, index.depth, tree=index.tree)
-    size = tile_size_for(mesh.vertices, settings)
+    size = index.tile_size
     if size is not None:  # each tile's Poisson has its share of the subsample, the workers' fullest tiles at once
         fullest = fullest_tile_points(mesh.vertices, size)
         share = min(1.0, (threads or settings.threads) * fullest * TILE_OVERLAP_SHARE / mesh.n_vertices)

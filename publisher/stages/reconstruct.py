@@ -24,7 +24,7 @@ from ..model import Mesh
 from ..segmentation.borders import weld
 from .refine import refine_onto_cloud
 from .subsample import PoissonSample, even_subsample, leaf_size, poisson_sample
-from .tiles import tile_size_for, tiled_surface
+from .tiles import tile_grid, tile_order, tile_size_for, tiled_surface
 
 __all__ = ["ReconstructionReport", "CloudIndex", "index_cloud", "reconstruct", "estimate_normals", "poisson", "trim",
            "nearest_colours", "ColourSource", "point_spacing", "local_spacing", "far_area_fraction",
@@ -466,13 +466,17 @@ def far_area_fraction(surface: Mesh, tree: cKDTree, distance: float, samples_per
 @dataclass(frozen=True)
 class CloudIndex:
     """What a cloud's spatial index tells before Poisson: the index of every point (built once, used by
-    every step after Poisson), the median point spacing, the depth (``settings.depth`` or the density's)
-    and the points Poisson is given."""
+    every step after Poisson), the median point spacing, the depth (``settings.depth`` or the density's),
+    the points Poisson is given and the tiles."""
 
     tree: cKDTree
     spacing: float
     depth: int
     sample: PoissonSample
+    tile_size: float | None = None
+    """The tiles' edge (:func:`.tiles.tile_size_for`), or None: the cloud whole."""
+    tiles: int = 0
+    """The tiles the reconstruction will run (0: the cloud whole)."""
 
 
 def index_cloud(cloud: Mesh, settings: Reconstruction) -> CloudIndex:
@@ -487,11 +491,13 @@ def index_cloud(cloud: Mesh, settings: Reconstruction) -> CloudIndex:
     depth = settings.depth
     if depth == "auto":
         depth = depth_for_density(float(np.ptp(points, axis=0).max()), spacing)
-    return CloudIndex(tree, spacing, depth, poisson_sample(points, depth))
+    size = tile_size_for(points, settings)
+    tiles = 0 if size is None else len(tile_order(points, tile_grid(points, size), settings, depth))
+    return CloudIndex(tree, spacing, depth, poisson_sample(points, depth), size, tiles)
 
 
 def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None = None,
-                scheduler: str | None = None) -> tuple[Mesh, ReconstructionReport]:
+                scheduler: str | None = None, progress=None) -> tuple[Mesh, ReconstructionReport]:
     """The whole stage: oriented normals and screened Poisson on the points the depth can use (or, when
     ``settings.tiles`` asks, normals, Poisson and the trim in tiles: :mod:`.tiles`), then, with the full
     cloud through one spatial index, the refinement onto the cloud, the trim, colour and the coverage
@@ -501,6 +507,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
     index : :func:`index_cloud` of it, when already made (the build's plan needs it first)
     scheduler : the address of a Dask distributed scheduler that reconstructs the tiles (default: a
         local process pool)
+    progress : called as each tile is done (``index.tiles`` times)
     Returns the coloured surface (labels all 0) and what was done.
     """
     index = index or index_cloud(cloud, settings)
@@ -510,7 +517,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
     thresholds = _Thresholds(points, tree, spacing, settings.trim_spacing_factor,
                              settings.trim_max_fraction * diagonal)
     tiling = None
-    size = tile_size_for(points, settings)
+    size = index.tile_size
     if size is None:
         given = cloud if sample.indices is None else Mesh(
             points[sample.indices], normals=None if cloud.normals is None else cloud.normals[sample.indices])
@@ -520,7 +527,7 @@ def reconstruct(cloud: Mesh, settings: Reconstruction, index: CloudIndex | None 
         estimate = _needs_normals(cloud, settings)
         normals_origin = "estimated" if estimate else "kept"
         surface, tiling = tiled_surface(cloud, settings, depth, size, thresholds.rule if settings.trim else None,
-                                        estimate, scheduler=scheduler)
+                                        estimate, scheduler=scheduler, progress=progress)
     move = 0.0
     if settings.refine_neighbours:
         surface, move = refine_onto_cloud(surface, points, tree, spacing, settings.refine_neighbours)

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -48,8 +48,8 @@ from ..segmentation.borders import weld
 from .subsample import CELLS_PER_LEAF, POISSON_SCALE, even_subsample
 
 __all__ = ["TILE_POINTS", "POISSON_SCALE", "tile_size_for", "fullest_tile_points", "Grid", "tile_grid", "TileTask",
-           "TileSurface", "tile_tasks", "reconstruct_tile", "clip_to_box", "run_tasks", "stitch", "Tiling",
-           "tiled_surface", "seam_boundary_edges"]
+           "TileSurface", "tile_order", "tile_tasks", "reconstruct_tile", "clip_to_box", "run_tasks", "stitch",
+           "Tiling", "tiled_surface", "seam_boundary_edges"]
 
 TILE_POINTS = 5_000_000
 """With ``tiles = "auto"``, clouds of more points than this are tiled, into tiles of about this many
@@ -195,6 +195,21 @@ def _full_depth(settings: Reconstruction, depth: int, tile_depth: int) -> int:
     return max(2, min(tile_depth, whole - (depth - tile_depth)))
 
 
+def _inside(points: np.ndarray, grid: Grid, index: tuple[int, int, int], margin: float) -> np.ndarray:
+    """(n,) bool the ``points`` (n, 3) in tile ``index``'s core grown by ``margin``."""
+    lo, hi = grid.core(index)
+    return np.all((points >= lo - margin) & (points <= hi + margin), axis=1)
+
+
+def tile_order(points: np.ndarray, grid: Grid, settings: Reconstruction, depth: int) -> list[tuple[int, int, int]]:
+    """The tiles of ``grid`` that hold at least ``settings.min_points`` of ``points`` (n, 3) with their
+    overlap (the tasks a tiled reconstruction at ``depth`` runs), the fullest first, then in grid order."""
+    margin = settings.tile_overlap * POISSON_SCALE * float(np.ptp(points, axis=0).max()) / 2 ** depth
+    counts = {index: int(np.count_nonzero(_inside(points, grid, index, margin))) for index in np.ndindex(*grid.counts)}
+    return sorted((tuple(int(i) for i in index) for index, n in counts.items() if n >= settings.min_points),
+                  key=lambda index: (-counts[index], index))
+
+
 def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int,
                trim: tuple[float, float, float] | None, keep_normals: bool, threads: int) -> Iterator[TileTask]:
     """The tasks of the tiles that hold at least ``settings.min_points`` points, the largest first (then
@@ -207,18 +222,9 @@ def tile_tasks(cloud: Mesh, grid: Grid, settings: Reconstruction, depth: int,
     points = cloud.vertices
     extent = float(np.ptp(points, axis=0).max())
     cell = POISSON_SCALE * extent / 2 ** depth
-    margin = settings.tile_overlap * cell
     centre = points.mean(axis=0)
-
-    def inside(index) -> np.ndarray:
-        lo, hi = grid.core(index)
-        return np.all((points >= lo - margin) & (points <= hi + margin), axis=1)
-
-    counts = {index: int(np.count_nonzero(inside(index))) for index in np.ndindex(*grid.counts)}
-    order = sorted((index for index, n in counts.items() if n >= settings.min_points),
-                   key=lambda index: (-counts[index], index))
-    for index in order:
-        chosen = inside(index)
+    for index in tile_order(points, grid, settings, depth):
+        chosen = _inside(points, grid, index, settings.tile_overlap * cell)
         mine = points[chosen]
         lo, hi = grid.core(index)
         tile_depth, scale = _tile_depth(cell, float(np.ptp(mine, axis=0).max()))
@@ -336,7 +342,7 @@ def _kill_workers(pool: ProcessPoolExecutor) -> None:
         process.kill()
 
 
-def _on_pool(tasks: Iterable[TileTask], workers: int) -> list[TileSurface]:
+def _on_pool(tasks: Iterable[TileTask], workers: int, progress: Callable[[], None]) -> list[TileSurface]:
     """The tasks in a pool of ``workers`` fresh interpreters (spawned: no inherited OpenMP state), at
     most ``workers`` of them made and submitted at a time."""
     workers = max(1, workers)
@@ -347,10 +353,10 @@ def _on_pool(tasks: Iterable[TileTask], workers: int) -> list[TileSurface]:
         for task in tasks:
             if len(pending) >= workers:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                results += [future.result() for future in done]
+                results += _counted((future.result() for future in done), progress)
             pending.add(pool.submit(reconstruct_tile, task))
             del task
-        return results + [future.result() for future in as_completed(pending)]
+        return results + _counted((future.result() for future in as_completed(pending)), progress)
     except BrokenProcessPool:
         raise StageError("a tile's process ended without a result (out of memory?)",
                          where="reconstruct.tiles") from None
@@ -361,7 +367,7 @@ def _on_pool(tasks: Iterable[TileTask], workers: int) -> list[TileSurface]:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_dask(tasks: Iterable[TileTask], scheduler: str) -> list[TileSurface]:
+def _on_dask(tasks: Iterable[TileTask], scheduler: str, progress: Callable[[], None]) -> list[TileSurface]:
     """The tasks on a Dask distributed cluster: each tile's data scattered to a worker, one task each,
     as many at a time as the cluster has threads."""
     from ..batch import dask_client
@@ -375,7 +381,7 @@ def _on_dask(tasks: Iterable[TileTask], scheduler: str) -> list[TileSurface]:
         for task in tasks:
             while len(pending) >= window:  # the client is not the default one: look, in short polls
                 done = {future for future in pending if future.done()}
-                results += client.gather(list(done))
+                results += _counted(client.gather(list(done)), progress)
                 pending -= done
                 if len(pending) >= window:
                     time.sleep(DASK_POLL_SECONDS)
@@ -385,7 +391,7 @@ def _on_dask(tasks: Iterable[TileTask], scheduler: str) -> list[TileSurface]:
             futures.append(future)
             pending.add(future)
             del task, data
-        return results + client.gather(list(pending))
+        return results + _counted(client.gather(list(pending)), progress)
     except BaseException:
         client.cancel(futures)
         raise
@@ -397,12 +403,24 @@ DASK_POLL_SECONDS = 0.2
 """How often the Dask loop looks for a finished tile while the cluster's threads are all busy."""
 
 
-def run_tasks(tasks: Iterable[TileTask], workers: int, scheduler: str | None = None) -> list[TileSurface]:
+def _counted(results: Iterable[TileSurface], progress: Callable[[], None]) -> list[TileSurface]:
+    """``results`` as a list, a progress step as each one arrives."""
+    out = []
+    for result in results:
+        out.append(result)
+        progress()
+    return out
+
+
+def run_tasks(tasks: Iterable[TileTask], workers: int, scheduler: str | None = None,
+              progress: Callable[[], None] | None = None) -> list[TileSurface]:
     """Every task's result (in the order they finish): on the Dask cluster at ``scheduler``, else in a
-    local pool of ``workers`` processes; the tasks are made as workers become free."""
+    local pool of ``workers`` processes; the tasks are made as workers become free; ``progress`` is
+    called as each one finishes."""
+    progress = progress or (lambda: None)
     if scheduler:
-        return _on_dask(tasks, scheduler)
-    return _on_pool(tasks, workers)
+        return _on_dask(tasks, scheduler, progress)
+    return _on_pool(tasks, workers, progress)
 
 
 def _boundary_edges(faces: np.ndarray) -> np.ndarray:
@@ -588,22 +606,22 @@ class Tiling:
 def tiled_surface(cloud: Mesh, settings: Reconstruction, depth: int, size: float,
                   trim: tuple[float, float, float] | None,
                   estimate_normals: bool, *, scheduler: str | None = None,
-                  workers: int | None = None) -> tuple[Mesh, Tiling]:
+                  workers: int | None = None, progress: Callable[[], None] | None = None) -> tuple[Mesh, Tiling]:
     """The stitched, trimmed (``trim``, the rule, not None) surface of ``cloud`` in tiles of ``size``.
 
     Each tile's Poisson is given one point per finest cell of ``depth`` (as the whole cloud's would be);
     normals are estimated in each tile when ``estimate_normals``, else the cloud's are used. The tasks
     run on the Dask cluster at ``scheduler`` when given (one thread each: a worker runs as many
     tiles at once as it has threads), else in ``workers`` processes (default: ``settings.threads``), each
-    Poisson with its share of the threads. Small pieces are removed after stitching, as in the
-    whole reconstruction (``min_component_fraction`` of all the faces)."""
+    Poisson with its share of the threads; ``progress`` is called as each tile is done. Small pieces are
+    removed after stitching, as in the whole reconstruction (``min_component_fraction`` of all the faces)."""
     from .reconstruct import _compact, _largest_components
 
     grid = tile_grid(cloud.vertices, size)
     workers = workers or settings.threads
     threads = 1 if scheduler else max(1, settings.threads // workers)
     tasks = tile_tasks(cloud, grid, settings, depth, trim, not estimate_normals, threads)
-    results = run_tasks(tasks, workers, scheduler)
+    results = run_tasks(tasks, workers, scheduler, progress)
     cell = POISSON_SCALE * float(np.ptp(cloud.vertices, axis=0).max()) / 2 ** depth
     surface = stitch(results, grid, SEAM_TOLERANCE * cell)
     if trim is not None and settings.min_component_fraction > 0:

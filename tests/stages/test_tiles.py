@@ -183,3 +183,17 @@ def test_build_passes_the_scheduler_down_to_the_tiles(tmp_path, small_column_ply
     assert result.code == 2, result.err
     assert "--scheduler: cannot reach the Dask scheduler" in result.err and "Traceback" not in result.err
     assert not (tmp_path / "out").exists()
+
+
+def test_each_tile_done_is_a_progress_step():
+    """The plan's index counts the tiles; the build's reconstruct stage has that many steps, one as each
+    tile is done (the terminal's bar, the JSON display's step events)."""
+    from publisher.stages.reconstruct import index_cloud
+
+    cloud = fluted_column(20_000)
+    settings = Reconstruction(depth=7, threads=1, tiles=1.2)
+    index = index_cloud(cloud, settings)
+    steps = []
+    _, report = reconstruct(cloud, settings, index, progress=lambda: steps.append(1))
+    assert index.tile_size == 1.2 and index.tiles == report.tiles == len(steps) >= 3
+    assert index_cloud(cloud, Reconstruction(depth=7)).tiles == 0   # 20,000 points: whole
