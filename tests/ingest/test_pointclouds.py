@@ -32,6 +32,29 @@ def test_las_16_bit_colour_rounds_to_nearest(tmp_path, kit):
     np.testing.assert_array_equal(read_scan(path).mesh.colors[:, 0], [255, 128, 0, 0])
 
 
+@pytest.mark.parametrize("suffix", [".las", ".laz"])
+def test_las_is_read_a_chunk_at_a_time_into_the_same_arrays(tmp_path, kit, suffix, monkeypatch):
+    """Chunks of 7 points (the reader's chunk is 2M): the same vertices, colours and scalars as one
+    read of the whole file; a file that ends before the header's count is a one-line error."""
+    import laspy
+
+    from publisher.ingest import las as las_reader
+
+    sample = kit.cloud(300)
+    path = kit.write_las_sample(tmp_path / f"c{suffix}", sample)
+    whole = laspy.read(path)
+    monkeypatch.setattr(las_reader, "CHUNK", 7)
+    mesh = read_scan(path).mesh
+    np.testing.assert_array_equal(mesh.vertices, np.asarray(whole.xyz))
+    np.testing.assert_array_equal(mesh.colors, sample.colors)
+    np.testing.assert_array_equal(mesh.vertex_scalars["intensity"], np.arange(300))
+    np.testing.assert_array_equal(mesh.vertex_scalars["classification"], np.asarray(whole.classification))
+    cut = tmp_path / f"cut{suffix}"
+    cut.write_bytes(path.read_bytes()[:-600])
+    with pytest.raises(InputError, match=rf"cut{suffix}: cannot be read as LAS/LAZ \("):
+        read_scan(cut)
+
+
 def test_corrupt_las(tmp_path):
     path = tmp_path / "bad.las"
     path.write_bytes(b"LASF" + b"\0" * 50)
