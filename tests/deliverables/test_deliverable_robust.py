@@ -31,6 +31,12 @@ RUNNER = textwrap.dedent("""
         from tests.child_helpers import hang_in_c
         reconstruct.ISOLATED_POINTS = 1
         reconstruct._normals_and_surface = hang_in_c
+    elif where == "tiles":  # every tile's pool worker stuck in C
+        import publisher.stages.reconstruct as reconstruct
+        import publisher.stages.tiles as tiles
+        from tests.child_helpers import hang_in_c
+        reconstruct.tile_size_for = lambda points, settings: 1.0
+        tiles.reconstruct_tile = hang_in_c
     elif where == "deviation":
         def hang(*args, **kwargs):
             print("IN-STAGE", flush=True)
@@ -56,11 +62,20 @@ def _children(pid: int) -> list[int]:
     return [child.pid for child in psutil.Process(pid).children(recursive=True)]
 
 
+def _alive(pids: list[int]) -> list[int]:
+    def running(pid: int) -> bool:
+        try:
+            return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+    return [pid for pid in pids if running(pid)]
+
+
 def _siblings(out):
     return sorted(p.name for p in out.parent.iterdir())
 
 
-@pytest.mark.parametrize("where", ["deviation", "write", "poisson"])
+@pytest.mark.parametrize("where", ["deviation", "write", "poisson", "tiles"])
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_killed_build_leaves_the_old_output_untouched(old_output, fast_project, where, signum):
     out, before = old_output
@@ -80,10 +95,12 @@ def test_killed_build_leaves_the_old_output_untouched(old_output, fast_project, 
     finally:
         process.kill()
     assert process.returncode == 130, err
-    if where == "poisson":  # stopped within moments although the call it waited for runs for a minute
+    if where in ("poisson", "tiles"):  # stopped within moments although the calls run for a minute
         assert children and stopped < 5, (children, stopped)
-        assert not any(psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
-                       for pid in children), "the child process is gone too"
+        deadline = time.monotonic() + 3  # the pool's resource tracker ends when its pipe closes
+        while time.monotonic() < deadline and _alive(children):
+            time.sleep(0.1)
+        assert not _alive(children), "the child processes are gone too"
     assert "interrupted; the previous output, if any, is untouched" in err
     assert tree(out) == before
     assert _siblings(out) == siblings  # no staging folder left behind
