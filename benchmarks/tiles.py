@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path[0] = str(REPO)  # not benchmarks/: its html.py and u3d.py would shadow the modules of that name
@@ -95,8 +96,9 @@ def compare(args) -> None:
           f"{args.size:g} ({'x'.join(map(str, grid.counts))} grid), whole with {args.threads} threads, "
           f"tiled with {args.workers} workers\n")
     print("| run | time s | peak GiB (own) | peak GiB (largest child) | faces | tiles | mean mm | RMS mm "
-          "| mean mm (whole to tiled) | boundary edges at tile planes |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| mean mm (whole to tiled) | boundary edges at tile planes | of them away from the whole's borders |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    scan_border = cKDTree(whole.vertices[np.unique(_boundary(whole))])
     for row in rows:
         mesh = row["mesh"]
         if row["kind"] == "whole":
@@ -107,7 +109,7 @@ def compare(args) -> None:
             (f"{1000 * there.mean:.3f}", f"{1000 * there.rms:.3f}", f"{1000 * back.mean:.3f}")
         print(f"| {row['kind']} | {row['seconds']:.1f} | {row['own_gib']:.2f} | {row['child_gib']:.2f} | "
               f"{row['faces']:,} | {row['tiles']} | {mean} | {rms} | {mean_back} | "
-              f"{seam_boundary_edges(mesh, grid, cell)} |")
+              f"{seam_boundary_edges(mesh, grid, cell)} | {_cracks(mesh, grid, cell, scan_border)} |")
     bands = sample_bands()
     print("\nSegments by the sample's own band rules (samples/column/publisher.toml): each one's share of the "
           "surface's area, %\n")
@@ -119,6 +121,24 @@ def compare(args) -> None:
     same = np.array_equal(rows[1]["mesh"].vertices, rows[2]["mesh"].vertices) and \
         np.array_equal(rows[1]["mesh"].faces, rows[2]["mesh"].faces)
     print(f"\npool and Dask surfaces identical: {same}")
+
+
+def _boundary(mesh: Mesh) -> np.ndarray:
+    """(k, 2) the edges of ``mesh`` used by one face."""
+    edges = np.sort(np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]]), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    return unique[counts == 1]
+
+
+def _cracks(mesh: Mesh, grid, cell: float, scan_border) -> int:
+    """Boundary edges of ``mesh`` within a cell of a tile plane and farther than 4 cells from every border
+    vertex of the whole surface (``scan_border``, its k-d tree): open seams, not borders of the scan."""
+    edges = _boundary(mesh)
+    near = np.zeros(len(edges), bool)
+    for axis, value in grid.interior_planes():
+        near |= np.all(np.abs(mesh.vertices[edges, axis] - value) <= cell, axis=1)
+    distance, _ = scan_border.query(mesh.vertices[edges[near]].mean(axis=1))
+    return int(np.count_nonzero(distance >= 4 * cell))
 
 
 def sample_bands() -> list[tuple[str, float, float]]:
