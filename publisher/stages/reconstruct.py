@@ -106,6 +106,11 @@ TRIAL_POINTS = 10_000
 TRIAL_CROPS = 4
 """Neighbourhoods :func:`trial_faces` reconstructs, around seeded random points of the cloud."""
 
+TRIAL_CELLS = 40
+"""The radius of each neighbourhood :func:`trial_faces` reconstructs, in the depth's finest cells (its
+Poisson subsample then holds some 5,000 points whatever the cloud's density; the faces are counted within
+half of it, away from the neighbourhood's own border)."""
+
 CROPS_FROM = 1_000_000
 """Clouds of at least this many points are tried on neighbourhoods at their own cell size (four Poisson
 calls of :data:`TRIAL_POINTS` points, seconds a build does not miss); smaller ones on one subsample at a
@@ -119,12 +124,13 @@ def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int =
     A cloud of at most ``points`` points is reconstructed whole. One of fewer than ``crops_from``: a
     seeded random subsample of about ``points`` points at a shallower depth (each level fewer is matched
     by a quarter of the points), its faces multiplied by four per level. A larger one: ``crops``
-    neighbourhoods of ``points`` points each (around seeded random points; ``tree`` the cloud's k-d
-    tree, built when not given) are reconstructed as a tile would be (the same Poisson subsample, cell
-    size and trim rule), and the faces per point of each one's inner half (by radius, away from the
-    crop's own border) times the cloud's points is the estimate. At the cell size itself, whatever makes
-    faces (the scan's noise, its density, its crevices) is in the trial: a subsample at a shallower
-    depth does not see noise near the cell size (5.5M faces estimated for the 19M of a 20M-point column).
+    neighbourhoods of :data:`TRIAL_CELLS` finest cells' radius (around seeded random points; ``tree``
+    the cloud's k-d tree, built when not given) are reconstructed as a tile would be (the same Poisson
+    subsample, cell size and trim rule), and the faces per point of their inner halves (by radius, away
+    from the neighbourhoods' own borders) times the cloud's points is the estimate. At the cell size
+    itself, whatever makes faces (the scan's noise, its density, its crevices) is in the trial: a
+    subsample at a shallower depth does not see noise near the cell size (5.5M faces estimated for the
+    19M of a 20M-point column).
     """
     trial = settings.model_copy(update={"depth": depth, "min_points": 4, "refine_neighbours": 0, "tiles": "off",
                                         "full_depth": min(settings.full_depth, depth)})
@@ -133,7 +139,7 @@ def trial_faces(cloud: Mesh, settings: Reconstruction, depth: int, points: int =
         return surface.n_faces
     if cloud.n_vertices < crops_from:
         return _subsample_trial(cloud, trial, depth, points)
-    return _crop_trial(cloud, settings, depth, points, crops, tree)
+    return _crop_trial(cloud, settings, depth, crops, tree)
 
 
 def _subsample_trial(cloud: Mesh, trial: Reconstruction, depth: int, points: int) -> int:
@@ -149,8 +155,7 @@ def _subsample_trial(cloud: Mesh, trial: Reconstruction, depth: int, points: int
     return surface.n_faces * 4 ** levels
 
 
-def _crop_trial(cloud: Mesh, settings: Reconstruction, depth: int, points: int, crops: int,
-                tree: cKDTree | None) -> int:
+def _crop_trial(cloud: Mesh, settings: Reconstruction, depth: int, crops: int, tree: cKDTree | None) -> int:
     """:func:`trial_faces` on neighbourhoods at the cloud's own cell size."""
     from .tiles import _tile_depth
 
@@ -162,12 +167,14 @@ def _crop_trial(cloud: Mesh, settings: Reconstruction, depth: int, points: int, 
     centroid = vertices.mean(axis=0)
     rule = (spacing, settings.trim_spacing_factor, settings.trim_max_fraction * cloud.diagonal())
     estimate = _needs_normals(cloud, settings)
-    ratios = []
+    faces = counted = 0
     for centre in np.random.default_rng(0).choice(cloud.n_vertices, crops, replace=False):
-        distance, near = tree.query(vertices[centre], k=points)
-        near = np.sort(near)
+        near = np.sort(np.asarray(tree.query_ball_point(vertices[centre], TRIAL_CELLS * cell), np.int64))
+        if len(near) < 4 * settings.min_points:
+            continue
         crop = vertices[near]
-        core = distance[-1] / 2
+        distance = np.linalg.norm(crop - vertices[centre], axis=1)
+        core = TRIAL_CELLS * cell / 2
         keep = even_subsample(crop, cell)
         chosen = near if len(keep) >= 0.95 * len(crop) else near[keep]
         given = vertices[chosen]
@@ -183,12 +190,12 @@ def _crop_trial(cloud: Mesh, settings: Reconstruction, depth: int, points: int, 
                 surface = trim(surface, crop_tree, _Thresholds(crop, crop_tree, *rule), 0.0)
         except StageError:
             continue
-        centre_point = vertices[centre]
-        inner = np.linalg.norm(surface.vertices[surface.faces].mean(axis=1) - centre_point, axis=1) < core
-        ratios.append(np.count_nonzero(inner) / max(1, np.count_nonzero(distance < core)))
-    if not ratios:
+        inner = np.linalg.norm(surface.vertices[surface.faces].mean(axis=1) - vertices[centre], axis=1) < core
+        faces += np.count_nonzero(inner)
+        counted += np.count_nonzero(distance < core)
+    if not counted:
         raise StageError("no trial neighbourhood made a surface (are the normals consistent?)", where="reconstruct")
-    return int(round(float(np.mean(ratios)) * cloud.n_vertices))
+    return int(round(faces / counted * cloud.n_vertices))
 
 
 def _needs_normals(cloud: Mesh, settings: Reconstruction) -> bool:
