@@ -83,54 +83,55 @@ class DeviationTarget:
             return [self.measure(level) for level in levels]
         points = [_level_points(level, None) for level in levels]
         slab_of = [self._slabs.of_points(p) for p in points]
-        parts: list[list[dict]] = [[] for _ in levels]
+        distances = [np.empty(len(p)) for p in points]
         for slab in range(self._slabs.count):
-            chosen = [p[k == slab] for p, k in zip(points, slab_of)]
-            if not any(len(c) for c in chosen):
+            chosen = [k == slab for k in slab_of]
+            if not any(c.any() for c in chosen):
                 continue
-            lo, hi = self._slabs.bounds(slab)
-            ms = meshset(_compact(self._full, _faces_reaching(self._extent, lo - self.margin, hi + self.margin)))
-            for i, mine in enumerate(chosen):
-                if not len(mine):
-                    continue
-                result = _hausdorff(ms, mine, pymeshlab.PureValue(self.margin))
-                if int(result["n_samples"]) < len(mine):  # a sample beyond the margin: wider, on its own
-                    result = self._measure_slab(slab, mine, 2 * self.margin)
-                parts[i].append(result)
+            ms = meshset(self._region(slab, self.margin))
+            for p, c, d in zip(points, chosen, distances):
+                if c.any():
+                    d[c] = self._slab_distances(slab, p[c], ms)
             del ms
-        return [self._combined(p) for p in parts]
+        return [self._from_distances(d) for d in distances]
 
     def _measure_in_slabs(self, points: np.ndarray) -> Deviation:
         """The deviation of ``points`` (n, 3) float64, each slab's samples measured on their own."""
         slab_of = self._slabs.of_points(points)
-        return self._combined([self._measure_slab(k, points[slab_of == k]) for k in np.unique(slab_of)])
+        distances = np.empty(len(points))
+        for slab in np.unique(slab_of):
+            distances[slab_of == slab] = self._slab_distances(int(slab), points[slab_of == slab])
+        return self._from_distances(distances)
 
-    def _combined(self, parts: list[dict]) -> Deviation:
-        """One deviation from the slabs' Hausdorff results (each counting its own samples)."""
-        n = np.array([part["n_samples"] for part in parts], np.float64)
-        mean = np.array([part["mean"] for part in parts], np.float64)
-        rms = np.array([part["RMS"] for part in parts], np.float64)
-        total = n.sum()
-        return _deviation(float(np.dot(n, mean) / total), float(np.sqrt(np.dot(n, rms * rms) / total)),
-                          float(max(part["max"] for part in parts)), int(total), self.diagonal)
+    def _from_distances(self, d: np.ndarray) -> Deviation:
+        """The figures of the samples' distances ``d`` (n,) float64."""
+        return _deviation(float(d.mean()), float(np.sqrt(np.mean(d * d))), float(d.max()), len(d), self.diagonal)
 
-    def _measure_slab(self, slab: int, points: np.ndarray, margin: float | None = None) -> dict:
-        """MeshLab's Hausdorff result for ``points`` (p, 3), all in ``slab``, with every sample counted
-        (from ``margin``, default the target's, doubled until none is left out)."""
+    def _region(self, slab: int, margin: float) -> Mesh:
+        """The full mesh's faces that reach within ``margin`` of ``slab``."""
         lo, hi = self._slabs.bounds(slab)
-        margin = margin or self.margin
-        while True:
+        return _compact(self._full, _faces_reaching(self._extent, lo - margin, hi + margin))
+
+    def _slab_distances(self, slab: int, points: np.ndarray, ms: pymeshlab.MeshSet | None = None) -> np.ndarray:
+        """(p,) float64 the distance of each of ``points`` (all in ``slab``) to the full mesh: against the
+        slab's region (``ms`` when loaded) first; the samples with no face within the margin again, on
+        their own, against a region twice as wide, until every one has its distance."""
+        margin = self.margin
+        d = _distances(ms or meshset(self._region(slab, margin)), points, margin)
+        far = ~np.isfinite(d)
+        while far.any():
+            margin *= 2
+            lo, hi = self._slabs.bounds(slab)
             keep = _faces_reaching(self._extent, lo - margin, hi + margin)
             whole = bool(keep.all())
             # with every face loaded, a reach no sample can exceed: the box of the mesh and the samples
-            reach = max(margin, _box_diagonal(self._full.vertices, points)) if whole else margin
-            result = _hausdorff(meshset(_compact(self._full, keep)), points, pymeshlab.PureValue(reach))
-            if int(result["n_samples"]) == len(points):
-                return result
-            if whole:
-                raise RuntimeError(f"deviation: MeshLab measured {result['n_samples']} of the {len(points)} "
-                                   f"samples of slab {slab} against the whole full mesh")
-            margin *= 2
+            reach = max(margin, _box_diagonal(self._full.vertices, points[far])) if whole else margin
+            d[far] = _distances(meshset(_compact(self._full, keep)), points[far], reach)
+            far = ~np.isfinite(d)
+            if whole and far.any():
+                raise RuntimeError(f"deviation: MeshLab found no distance for {np.count_nonzero(far)} samples of "
+                                   f"slab {slab} against the whole full mesh")
+        return d
 
 
 def _level_points(level: Mesh, samples: int | None) -> np.ndarray:
@@ -155,6 +156,30 @@ def _hausdorff(ms: pymeshlab.MeshSet, points: np.ndarray, maxdist) -> dict:
     finally:
         ms.set_current_mesh(level_id)
         ms.delete_current_mesh()
+
+
+def _distances(ms: pymeshlab.MeshSet, points: np.ndarray, maxdist: float) -> np.ndarray:
+    """(n,) float64 the distance of each of ``points`` (n, 3) to mesh 0 of ``ms`` (MeshLab's Hausdorff,
+    each sample's own, read from the saved samples' quality), inf where no point of the mesh lies
+    within ``maxdist`` (MeshLab gives those ``maxdist`` itself and leaves them out of its figures)."""
+    ms.add_mesh(to_pymeshlab(Mesh(points)))
+    level_id = ms.current_mesh_id()
+    try:
+        result = ms.get_hausdorff_distance(sampledmesh=level_id, targetmesh=0, samplevert=True, sampleface=False,
+                                           samplenum=len(points), maxdist=pymeshlab.PureValue(maxdist),
+                                           savesample=True)
+        d = ms.mesh(level_id).vertex_scalar_array().astype(np.float64)
+    finally:
+        for mesh_id in (level_id, level_id + 1, level_id + 2):  # the samples and the two saved meshes
+            if ms.mesh_id_exists(mesh_id):
+                ms.set_current_mesh(mesh_id)
+                ms.delete_current_mesh()
+    far = d >= np.float32(maxdist)
+    if np.count_nonzero(~far) != int(result["n_samples"]):
+        raise RuntimeError(f"deviation: {np.count_nonzero(~far)} samples within {maxdist} but MeshLab counted "
+                           f"{result['n_samples']}")
+    d[far] = np.inf
+    return d
 
 
 def _deviation(mean: float, rms: float, max_: float, samples: int, diagonal: float) -> Deviation:

@@ -97,6 +97,27 @@ def test_a_far_blob_is_measured_with_a_wider_margin_not_lost(full, loads):
     assert full.n_faces in loads  # the blob 3 beyond the end reaches back over the whole mesh
 
 
+def test_only_the_samples_beyond_the_margin_are_measured_again(full, monkeypatch):
+    """Each sample's own distance is read back, so a wider margin is given only the samples the first
+    one left out (the blob's), not the whole slab's."""
+    level = _joined(_grid(0.0, 3.0, 37, 0.0, 1.0, 13), _blob([1.5, 0.5, 0.6]))
+    calls = []
+    real = qa._distances
+
+    def recording(ms, points, maxdist):
+        calls.append((len(points), maxdist))
+        return real(ms, points, maxdist)
+
+    monkeypatch.setattr(qa, "_distances", recording)
+    target = DeviationTarget(full, max_faces=full.n_faces // 5)
+    sliced = target.measure(level, SAMPLES)
+    wider = [n for n, maxdist in calls if maxdist > target.margin]
+    first = [n for n, maxdist in calls if maxdist == target.margin]
+    assert wider and sum(first) == sliced.samples
+    assert max(wider) < 0.05 * max(first)  # the blob's samples only
+    _assert_same(sliced, DeviationTarget(full).measure(level, SAMPLES), level)
+
+
 def test_a_level_inside_one_slab_loads_one_slab(full, loads):
     slabs = slabs_of(full, full.n_faces // 5)
     lo, hi = slabs.bounds(2)
