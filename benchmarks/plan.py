@@ -112,6 +112,8 @@ def prepared(folder: Path, points: int, depth_drop: int = 0, laz: bool = False) 
         depth -= depth_drop
         text = re.sub(r"^depth = \d+", f"depth = {depth}", text, flags=re.M)
     text = text.replace('memory = "75%"', 'memory = "100%"')  # the run measures; the plan must not stop it
+    # the generated column is ours: its levels are written (lods/), to look at what the build made
+    text = re.sub(r'^redistribution = "auto"', 'redistribution = "allowed"', text, flags=re.M)
     project.write_text(text)
     return project, {"points": points, "depth": depth}
 
