@@ -4,12 +4,14 @@ Default: the share of the Poisson surface area farther than 2 % of the bounding-
 input point, at octree depth 10, with and without the trim (target: under 1 % trimmed).
 
 ``--faces``: for each cloud, the depth ``publisher init`` suggests (publisher.starter.suggest_depth), the
-trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the starter's
-face estimate (a trial reconstruction of a subsample) against the real count (target: faces per point
-near 2, estimate within 25 %).
+trimmed surface's faces per input point at that depth (or at each of ``--depths``), and the plan's
+face estimate (publisher.stages.reconstruct.trial_faces: ``--trial auto``, its own choice by the cloud's
+size; ``crops``, four neighbourhoods at the cloud's cell size; ``subsample``, one subsample at a shallower
+depth) against the real count (target: faces per point near 2, estimate within 25 %).
 
 Usage: python benchmarks/reconstruction.py [--depth D] [--threads T] [--data DIR]
-       python benchmarks/reconstruction.py --faces [--depths 8,9] [--threads T] [--only NAME] [--data DIR]
+       python benchmarks/reconstruction.py --faces [--depths 8,9] [--trial auto|crops|subsample] [--sizes N,M]
+              [--threads T] [--only NAME] [--data DIR]
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ DATA = REPO.parent / "shared" / "data"
 from publisher.config import ReconstructionSettings as Reconstruction  # noqa: E402
 from publisher.ingest import read_scan  # noqa: E402
 from publisher.model import Mesh  # noqa: E402
-from publisher.stages.reconstruct import ideal_depth, point_spacing, reconstruct, trial_faces  # noqa: E402
+from publisher.stages.reconstruct import CROPS_FROM, ideal_depth, point_spacing, reconstruct, trial_faces  # noqa: E402,E501
 from publisher.starter import suggest_depth  # noqa: E402
 from publisher.synthetic import fluted_column  # noqa: E402
 
@@ -61,7 +63,7 @@ def invented_surface(args) -> None:
 def faces_per_point(args) -> None:
     print(f"{'cloud':<26} {'points':>9} {'log2(L/s)':>9} {'ideal':>6} {'depth':>5} {'Poisson f':>10} "
           f"{'trimmed f':>10} {'f/point':>7} {'estimate':>10} {'est. err':>8} {'time s':>7}", flush=True)
-    for name, cloud in clouds((60_000, 350_000), args.data, args.only):
+    for name, cloud in clouds(tuple(int(n) for n in args.sizes.split(",")), args.data, args.only):
         extent = float(np.ptp(cloud.vertices, axis=0).max())
         spacing = point_spacing(cloud.vertices)
         ideal = ideal_depth(extent, spacing)
@@ -70,7 +72,8 @@ def faces_per_point(args) -> None:
             start = time.perf_counter()
             surface, report = reconstruct(cloud, Reconstruction(depth=depth, threads=args.threads))
             seconds = time.perf_counter() - start
-            estimate = trial_faces(cloud, Reconstruction(threads=args.threads), depth)
+            crops_from = {"auto": CROPS_FROM, "crops": 0, "subsample": cloud.n_vertices + 1}[args.trial]
+            estimate = trial_faces(cloud, Reconstruction(threads=args.threads), depth, crops_from=crops_from)
             print(f"{name:<26} {cloud.n_vertices:9,} {np.log2(extent / spacing):9.2f} {ideal:6.2f} {depth:5d} "
                   f"{report.poisson_faces:10,} {surface.n_faces:10,} {surface.n_faces / cloud.n_vertices:7.2f} "
                   f"{estimate:10,} {100 * (estimate / surface.n_faces - 1):+7.1f}% {seconds:7.1f}", flush=True)
@@ -83,6 +86,9 @@ def main() -> None:
     parser.add_argument("--faces", action="store_true", help="faces per point at the suggested depth")
     parser.add_argument("--depths", type=lambda s: [int(v) for v in s.split(",")], default=None)
     parser.add_argument("--only", default="", help="only the clouds whose name contains this")
+    parser.add_argument("--sizes", default="60000,350000", help="with --faces: the generated columns' points")
+    parser.add_argument("--trial", choices=("auto", "crops", "subsample"), default="auto",
+                        help="how the face estimate is made (default: the plan's own choice)")
     parser.add_argument("--data", type=Path, default=DATA, help="the shared scans (default: ../shared/data)")
     args = parser.parse_args()
     (faces_per_point if args.faces else invented_surface)(args)
