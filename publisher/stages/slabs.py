@@ -1,8 +1,8 @@
 """Slabs: a large mesh cut across its longest axis into pieces MeshLab can hold one at a time.
 
-MeshLab holds about 140 bytes per face of a loaded mesh and about 420 per face while it decimates one
-(measured on a 2M-face mesh), so a survey-size surface of 20 million faces would need 8 GB in one
-filter call. The stages that run MeshLab on the full surface (decimation, the deviation measurement)
+MeshLab holds over a hundred bytes per face of a loaded mesh and a few hundred while it decimates one
+(benchmarks/meshlab_memory.py), so a survey-size surface of 20 million faces would need about 8 GB in
+one filter call. The stages that run MeshLab on the full surface (decimation, the deviation measurement)
 give it slabs of at most :data:`SLAB_FACES` faces instead: the planes across the longest axis of the
 bounding box sit at quantiles of the faces' centroids, so the slabs hold the same number of faces
 whatever the shape. ``shift`` moves every plane by a fraction of a slab, so that levels decimated one
