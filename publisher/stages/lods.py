@@ -23,7 +23,7 @@ from ..model import Lod, Mesh
 from ..segmentation.borders import border_vertices as find_border_vertices
 from ..segmentation.borders import simplify_borders, split_at_borders, weld
 from .reconstruct import ColourSource
-from .slabs import SLAB_FACES, Slabs, slabs_of
+from .slabs import SLAB_FACES, Slabs, piece, slabs_of
 
 __all__ = ["make_lods", "decimate", "remesh", "target_faces"]
 
@@ -93,25 +93,14 @@ def decimate_in_slabs(mesh: Mesh, slabs: Slabs, options: dict) -> Mesh:
         chosen = slabs.face_slab == slab
         if not chosen.any():
             continue
-        piece = _piece(mesh, chosen)
-        share = max(4, round(options["targetfacenum"] * piece.n_faces / mesh.n_faces))
+        part = piece(mesh, chosen)
+        share = max(4, round(options["targetfacenum"] * part.n_faces / mesh.n_faces))
         collapse = dict(options, targetfacenum=share, preserveboundary=True)
-        if piece.n_faces >= ISOLATED_FACES:
-            pieces.append(run_in_child(_collapse, piece, collapse, what="decimation"))
+        if part.n_faces >= ISOLATED_FACES:
+            pieces.append(run_in_child(_collapse, part, collapse, what="decimation"))
         else:
-            pieces.append(_collapse(piece, collapse))
+            pieces.append(_collapse(part, collapse))
     return weld(concatenate(pieces))
-
-
-def _piece(mesh: Mesh, chosen: np.ndarray) -> Mesh:
-    """The faces ``chosen`` (m,) bool of ``mesh`` with their own copies of their vertices."""
-    faces = mesh.faces[chosen]
-    used = np.unique(faces)
-    remap = np.zeros(mesh.n_vertices, np.int32)
-    remap[used] = np.arange(len(used), dtype=np.int32)
-    return Mesh(vertices=mesh.vertices[used], faces=remap[faces],
-                colors=None if mesh.colors is None else mesh.colors[used],
-                normals=None if mesh.normals is None else mesh.normals[used], labels=mesh.labels[chosen])
 
 
 def concatenate(meshes: list[Mesh]) -> Mesh:

@@ -12,7 +12,7 @@ import pymeshlab
 
 from ..meshlab import meshset, to_pymeshlab
 from ..model import Deviation, Lod, Mesh
-from .slabs import SLAB_FACES, slabs_of
+from .slabs import SLAB_FACES, piece, slabs_of
 
 __all__ = ["deviation", "measure_lods", "DeviationTarget", "surface_samples", "MARGIN"]
 
@@ -81,7 +81,15 @@ class DeviationTarget:
         """:meth:`measure` of each of ``levels``; in slabs, each slab is loaded once for all of them."""
         if self._slabs is None:
             return [self.measure(level) for level in levels]
-        points = [_level_points(level, None) for level in levels]
+        return [self._from_distances(d) for d in self._distances_in_slabs([_level_points(lv, None) for lv in levels])]
+
+    def _measure_in_slabs(self, points: np.ndarray) -> Deviation:
+        """The deviation of ``points`` (n, 3) float64, measured slab by slab."""
+        return self._from_distances(self._distances_in_slabs([points])[0])
+
+    def _distances_in_slabs(self, points: list[np.ndarray]) -> list[np.ndarray]:
+        """Each sample's distance to the full mesh for each of the sample sets ``points`` ((n_i, 3)
+        float64), slab by slab, each slab loaded once for all of them."""
         slab_of = [self._slabs.of_points(p) for p in points]
         distances = [np.empty(len(p)) for p in points]
         for slab in range(self._slabs.count):
@@ -93,15 +101,7 @@ class DeviationTarget:
                 if c.any():
                     d[c] = self._slab_distances(slab, p[c], ms)
             del ms
-        return [self._from_distances(d) for d in distances]
-
-    def _measure_in_slabs(self, points: np.ndarray) -> Deviation:
-        """The deviation of ``points`` (n, 3) float64, each slab's samples measured on their own."""
-        slab_of = self._slabs.of_points(points)
-        distances = np.empty(len(points))
-        for slab in np.unique(slab_of):
-            distances[slab_of == slab] = self._slab_distances(int(slab), points[slab_of == slab])
-        return self._from_distances(distances)
+        return distances
 
     def _from_distances(self, d: np.ndarray) -> Deviation:
         """The figures of the samples' distances ``d`` (n,) float64."""
@@ -110,14 +110,14 @@ class DeviationTarget:
     def _region(self, slab: int, margin: float) -> Mesh:
         """The full mesh's faces that reach within ``margin`` of ``slab``."""
         lo, hi = self._slabs.bounds(slab)
-        return _compact(self._full, _faces_reaching(self._extent, lo - margin, hi + margin))
+        return piece(self._full, _faces_reaching(self._extent, lo - margin, hi + margin))
 
-    def _slab_distances(self, slab: int, points: np.ndarray, ms: pymeshlab.MeshSet | None = None) -> np.ndarray:
+    def _slab_distances(self, slab: int, points: np.ndarray, ms: pymeshlab.MeshSet) -> np.ndarray:
         """(p,) float64 the distance of each of ``points`` (all in ``slab``) to the full mesh: against the
-        slab's region (``ms`` when loaded) first; the samples with no face within the margin again, on
+        slab's region (``ms``, loaded) first; the samples with no face within the margin again, on
         their own, against a region twice as wide, until every one has its distance."""
         margin = self.margin
-        d = _distances(ms or meshset(self._region(slab, margin)), points, margin)
+        d = _distances(ms, points, margin)
         far = ~np.isfinite(d)
         while far.any():
             margin *= 2
@@ -126,7 +126,7 @@ class DeviationTarget:
             whole = bool(keep.all())
             # with every face loaded, a reach no sample can exceed: the box of the mesh and the samples
             reach = max(margin, _box_diagonal(self._full.vertices, points[far])) if whole else margin
-            d[far] = _distances(meshset(_compact(self._full, keep)), points[far], reach)
+            d[far] = _distances(meshset(piece(self._full, keep)), points[far], reach)
             far = ~np.isfinite(d)
             if whole and far.any():
                 raise RuntimeError(f"deviation: MeshLab found no distance for {np.count_nonzero(far)} samples of "
@@ -213,15 +213,6 @@ def _faces_reaching(extent: tuple[np.ndarray, np.ndarray], lo: float, hi: float)
     lo32 = _rounded(np.array([lo]), down=True)[0]
     hi32 = _rounded(np.array([hi]), down=False)[0]
     return (high >= lo32) & (low <= hi32)
-
-
-def _compact(mesh: Mesh, keep: np.ndarray) -> Mesh:
-    """The faces ``keep`` (m,) bool of ``mesh`` with only the vertices they use, in the same order."""
-    faces = mesh.faces[keep]
-    used = np.zeros(mesh.n_vertices, bool)
-    used[faces] = True
-    index = np.cumsum(used, dtype=np.int32) - 1
-    return Mesh(mesh.vertices[used], index[faces])
 
 
 def _box_diagonal(vertices: np.ndarray, points: np.ndarray) -> float:

@@ -355,11 +355,6 @@ class _Thresholds:
         """(spacing, factor, cap): what makes the thresholds of any points (a tile's, in its task)."""
         return self.spacing, self.factor, self.cap
 
-    def __getitem__(self, which: np.ndarray) -> np.ndarray:
-        """The thresholds of the points a boolean mask (n,) or indices (k,) choose (a tile's points)."""
-        which = np.asarray(which)
-        return self.at(np.flatnonzero(which) if which.dtype == bool else which)
-
     def at(self, indices: np.ndarray) -> np.ndarray:
         """(k,) float64 thresholds of the points ``indices`` (k,)."""
         local = np.clip(local_spacing(self.points[indices], self.tree), self.spacing, 3 * self.spacing)

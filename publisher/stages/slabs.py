@@ -18,7 +18,7 @@ import numpy as np
 
 from ..model import Mesh
 
-__all__ = ["SLAB_FACES", "Slabs", "slabs_of"]
+__all__ = ["SLAB_FACES", "Slabs", "slabs_of", "piece"]
 
 SLAB_FACES = 2_000_000
 """The most faces MeshLab is given at once by the stages that cut the full surface into slabs."""
@@ -64,3 +64,15 @@ def slabs_of(mesh: Mesh, max_faces: int = SLAB_FACES, shift: float = 0.0) -> Sla
     quantiles = (np.arange(1, count) if shift == 0 else np.arange(count) + shift) / count
     planes = np.unique(np.quantile(centre, quantiles))
     return Slabs(axis, planes, np.searchsorted(planes, centre, side="right").astype(np.int32))
+
+
+def piece(mesh: Mesh, chosen: np.ndarray) -> Mesh:
+    """The faces ``chosen`` (m,) bool of ``mesh`` with their own copies of the vertices they use (in the
+    same order), the vertices' colours and normals and the faces' labels."""
+    faces = mesh.faces[chosen]
+    used = np.zeros(mesh.n_vertices, bool)
+    used[faces] = True
+    index = np.cumsum(used, dtype=np.int32) - 1
+    return Mesh(vertices=mesh.vertices[used], faces=index[faces],
+                colors=None if mesh.colors is None else mesh.colors[used],
+                normals=None if mesh.normals is None else mesh.normals[used], labels=mesh.labels[chosen])
