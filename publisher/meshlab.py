@@ -25,9 +25,12 @@ def new_meshset() -> pymeshlab.MeshSet:
     return ms
 
 
-def to_pymeshlab(mesh: Mesh) -> pymeshlab.Mesh:
-    """Convert a model mesh (or point cloud) to a pymeshlab mesh; labels become face quality."""
+def to_pymeshlab(mesh: Mesh, vertex_quality: np.ndarray | None = None) -> pymeshlab.Mesh:
+    """Convert a model mesh (or point cloud) to a pymeshlab mesh; labels become face quality, and
+    ``vertex_quality`` (n,) float64, when given, the vertex quality."""
     kwargs: dict = {"vertex_matrix": np.asarray(mesh.vertices, np.float64)}
+    if vertex_quality is not None:
+        kwargs["v_scalar_array"] = np.asarray(vertex_quality, np.float64)
     if mesh.n_faces:
         kwargs["face_matrix"] = np.asarray(mesh.faces, np.int32)
         kwargs["f_scalar_array"] = mesh.labels.astype(np.float64)

@@ -18,7 +18,7 @@ from ..child import run_in_child
 from ..config import LodLevel
 from ..config import LodSettings as Lods
 from ..errors import PublisherWarning, StageError
-from ..meshlab import from_pymeshlab, meshset
+from ..meshlab import from_pymeshlab, meshset, new_meshset, to_pymeshlab
 from ..model import Lod, Mesh
 from ..segmentation.borders import border_vertices as find_border_vertices
 from ..segmentation.borders import simplify_borders, split_at_borders, weld
@@ -29,7 +29,10 @@ __all__ = ["make_lods", "decimate", "remesh", "target_faces"]
 
 
 EXACT_BORDER_SHARE = 0.10
-"""Exact borders are kept while the border vertices number at most this share of a level's faces."""
+"""A level keeps vertices exactly (the segment borders, and the surface's open boundary with
+``preserve_boundary``) while they number at most this share of its faces: past it, the locked vertices
+would leave the decimation only long slivers (or, when they outnumber the faces, a fan of triangles
+from one vertex across the surface)."""
 
 
 BORDER_EXPONENT = 0.75
@@ -63,44 +66,96 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     split = multi and exact_borders
     if split and border_vertices is not None:
         mesh = simplify_borders(mesh, border_vertices)
-    if split and len(find_border_vertices(mesh)) > EXACT_BORDER_SHARE * faces:
+    budget = EXACT_BORDER_SHARE * faces
+    boundary = np.count_nonzero(open_boundary(mesh)) if mesh.n_faces else 0
+    keep_boundary = settings.preserve_boundary and boundary <= budget
+    if settings.preserve_boundary and not keep_boundary:
+        # a surface reconstructed to the scan's noise has holes everywhere the trim took invented
+        # surface away; kept, their vertices outnumber a coarse level's faces
+        warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the surface's {boundary:,} "
+                      "boundary vertices (its holes and edges) in place; at this level the boundary is "
+                      "simplified too", PublisherWarning, stacklevel=3)
+    borders = find_border_vertices(mesh) if split else np.zeros(0, np.int64)
+    if split and len(borders) + (boundary if keep_boundary else 0) > budget:
         # borders too long for this face budget: locked border vertices would leave the decimation
         # only long slivers; decimate the whole mesh at once (still no crack: one connected surface)
         warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the segment borders "
                       "exactly; at this level the borders follow the faces", PublisherWarning, stacklevel=3)
-        split = False
-    source = (split_at_borders(mesh) if split else mesh).with_(uvs=None, texture=None)
+        split, borders = False, borders[:0]
+    locked = np.zeros(mesh.n_vertices, np.float64)
+    locked[borders] = 1.0  # the segment borders, carried through the split and into the slabs
+    marked = mesh.with_(uvs=None, texture=None, vertex_scalars={LOCKED: locked})
+    source = split_at_borders(marked) if split else marked
+    # MeshLab keeps every boundary it is given or none: with the surface's own boundary kept (or none),
+    # the segment borders and the slab cuts are kept with it; a free boundary leaves them to the
+    # selection (see _collapse). Its vertices moved to MeshLab's optimal positions leave the surface
+    # where the edge is ragged (the trim's holes in the noise); collapsed onto one of the two vertices
+    # of their edge, they stay on it
+    free_boundary = not keep_boundary and boundary > 0
     options = dict(targetfacenum=int(faces), qualitythr=settings.quality_threshold,
-                   preserveboundary=settings.preserve_boundary or split, boundaryweight=settings.boundary_weight,
-                   preservenormal=settings.preserve_normals, optimalplacement=True,
-                   planarquadric=settings.planar_quadric, autoclean=True)
+                   preserveboundary=not free_boundary,
+                   boundaryweight=settings.boundary_weight, preservenormal=settings.preserve_normals,
+                   optimalplacement=not free_boundary, planarquadric=settings.planar_quadric, autoclean=True)
     slabs = slabs_of(source, SLAB_FACES if max_faces is None else max_faces, slab_shift)
     if slabs is not None:
         return decimate_in_slabs(source, slabs, options)
-    if source.n_faces >= ISOLATED_FACES:
-        out = run_in_child(_collapse, source, options, what="decimation")
-    else:
-        out = _collapse(source, options)
+    out = _collapse_isolated(source, options)
     return weld(out) if split else out
+
+
+LOCKED = "locked"
+"""The vertex scalar (1.0 or 0.0) that marks the vertices a decimation must leave exactly in place: the
+segment borders, and the cuts between slabs."""
+
+
+def open_boundary(mesh: Mesh) -> np.ndarray:
+    """(n,) bool the vertices on an edge of only one face: the surface's holes and outer edges (a segment
+    cut apart by :func:`split_at_borders` has its borders among them)."""
+    n, m = mesh.n_vertices, mesh.n_faces
+    keys = np.empty(3 * m, np.int64)
+    for corner in range(3):  # one (m,) pair of columns at a time: no (3m, 2) copy
+        a = mesh.faces[:, corner].astype(np.int64)
+        b = mesh.faces[:, (corner + 1) % 3].astype(np.int64)
+        keys[corner * m:(corner + 1) * m] = np.minimum(a, b) * n + np.maximum(a, b)
+    keys.sort()
+    single = np.ones(len(keys), bool)
+    repeated = keys[1:] == keys[:-1]
+    single[1:] &= ~repeated
+    single[:-1] &= ~repeated
+    edges = keys[single]
+    boundary = np.zeros(n, bool)
+    boundary[edges // n] = True
+    boundary[edges % n] = True
+    return boundary
 
 
 def decimate_in_slabs(mesh: Mesh, slabs: Slabs, options: dict) -> Mesh:
     """``mesh`` decimated one slab at a time (MeshLab holds one slab: :mod:`.slabs`), each slab to its
-    share of the target faces with its boundary kept, then welded: the slabs' common borders keep the
-    input's vertices exactly, so the level has no crack (the next level, cut elsewhere, thins them)."""
+    share of the target faces with its cut vertices kept, then welded: the slabs' common borders keep the
+    input's vertices exactly, so the level has no crack (the next level, cut elsewhere, thins them).
+
+    The cuts are kept as MeshLab keeps every boundary (``preserveboundary``), or, where the options let
+    the surface's own boundary move, as vertices locked with the segment borders (:data:`LOCKED`)."""
     pieces = []
     for slab in range(slabs.count):
         chosen = slabs.face_slab == slab
         if not chosen.any():
             continue
-        part = piece(mesh, chosen)
+        inside, outside = np.zeros(mesh.n_vertices, bool), np.zeros(mesh.n_vertices, bool)
+        inside[mesh.faces[chosen]] = True
+        outside[mesh.faces[~chosen]] = True
+        locked = np.maximum(mesh.vertex_scalars[LOCKED], inside & outside)
+        part = piece(mesh.with_(vertex_scalars={LOCKED: locked}), chosen)
         share = max(4, round(options["targetfacenum"] * part.n_faces / mesh.n_faces))
-        collapse = dict(options, targetfacenum=share, preserveboundary=True)
-        if part.n_faces >= ISOLATED_FACES:
-            pieces.append(run_in_child(_collapse, part, collapse, what="decimation"))
-        else:
-            pieces.append(_collapse(part, collapse))
+        pieces.append(_collapse_isolated(part, dict(options, targetfacenum=share)))
     return weld(concatenate(pieces))
+
+
+def _collapse_isolated(mesh: Mesh, options: dict) -> Mesh:
+    """:func:`_collapse`, in a child process for a mesh of at least :data:`ISOLATED_FACES` faces."""
+    if mesh.n_faces >= ISOLATED_FACES:
+        return run_in_child(_collapse, mesh, options, what="decimation")
+    return _collapse(mesh, options)
 
 
 def concatenate(meshes: list[Mesh]) -> Mesh:
@@ -123,10 +178,22 @@ interrupt stops the build at once; smaller ones take too short a time to be wort
 
 
 def _collapse(mesh: Mesh, options: dict) -> Mesh:
-    """MeshLab's quadric edge collapse of ``mesh`` with its filter ``options``."""
-    ms = meshset(mesh)
+    """MeshLab's quadric edge collapse of ``mesh`` with its filter ``options``.
+
+    Where ``options`` let the boundary move, the vertices marked in ``mesh``'s :data:`LOCKED` scalar stay
+    in place: MeshLab collapses only the selected faces and never moves a vertex of an unselected one,
+    so the faces around a locked vertex are left unselected (which locks their other vertices too)."""
+    marks = mesh.vertex_scalars.get(LOCKED)
+    lock = not options["preserveboundary"] and marks is not None and bool(np.any(marks))
+    ms = new_meshset()
+    ms.add_mesh(to_pymeshlab(mesh, vertex_quality=marks if lock else None))
+    if lock:
+        ms.compute_selection_by_condition_per_face(condselect="(q0 + q1 + q2) < 0.5")
+        # MeshLab's target then counts the selected faces only
+        unselected = int(np.count_nonzero(marks[mesh.faces].max(axis=1) > 0.5))
+        options = dict(options, targetfacenum=max(4, options["targetfacenum"] - unselected))
     try:
-        ms.meshing_decimation_quadric_edge_collapse(**options)
+        ms.meshing_decimation_quadric_edge_collapse(**options, selected=lock)
     except pymeshlab.PyMeshLabException as exc:
         raise StageError(f"quadric edge collapse failed: {exc}", where="lods") from None
     return from_pymeshlab(ms.current_mesh())

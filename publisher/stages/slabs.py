@@ -68,11 +68,12 @@ def slabs_of(mesh: Mesh, max_faces: int = SLAB_FACES, shift: float = 0.0) -> Sla
 
 def piece(mesh: Mesh, chosen: np.ndarray) -> Mesh:
     """The faces ``chosen`` (m,) bool of ``mesh`` with their own copies of the vertices they use (in the
-    same order), the vertices' colours and normals and the faces' labels."""
+    same order), the vertices' colours, normals and scalars and the faces' labels."""
     faces = mesh.faces[chosen]
     used = np.zeros(mesh.n_vertices, bool)
     used[faces] = True
     index = np.cumsum(used, dtype=np.int32) - 1
     return Mesh(vertices=mesh.vertices[used], faces=index[faces],
                 colors=None if mesh.colors is None else mesh.colors[used],
-                normals=None if mesh.normals is None else mesh.normals[used], labels=mesh.labels[chosen])
+                normals=None if mesh.normals is None else mesh.normals[used], labels=mesh.labels[chosen],
+                vertex_scalars={name: values[used] for name, values in mesh.vertex_scalars.items()})
