@@ -8,6 +8,7 @@ from the full-resolution mesh where the geometry changed (always after remeshing
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -98,9 +99,21 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
                    optimalplacement=not free_boundary, planarquadric=settings.planar_quadric, autoclean=True)
     slabs = slabs_of(source, SLAB_FACES if max_faces is None else max_faces, slab_shift)
     if slabs is not None:
+        source = source.with_(vertex_scalars={LOCKED: _with_cuts(source, slabs)})
+        fewest = _fewest_faces(source, slabs, rings=free_boundary)
+        if faces < fewest < STEP_SHARE * source.n_faces:
+            # the cuts would take too many of each slab's faces: first to as few as they allow, then
+            # from there in slabs cut elsewhere (or whole, once it fits)
+            between = decimate_in_slabs(source, slabs, dict(options, targetfacenum=fewest))
+            return decimate(between, faces, settings, exact_borders, None, name, (slab_shift + 0.5) % 1, max_faces)
         return decimate_in_slabs(source, slabs, options)
     out = _collapse_isolated(source, options)
     return weld(out) if split else out
+
+
+STEP_SHARE = 0.9
+"""A level the slabs' kept vertices would crowd is made in two steps when the first step (to as few
+faces as the slabs allow) takes away at least a tenth of the faces; else in one."""
 
 
 LOCKED = "locked"
@@ -135,20 +148,45 @@ def decimate_in_slabs(mesh: Mesh, slabs: Slabs, options: dict) -> Mesh:
     input's vertices exactly, so the level has no crack (the next level, cut elsewhere, thins them).
 
     The cuts are kept as MeshLab keeps every boundary (``preserveboundary``), or, where the options let
-    the surface's own boundary move, as vertices locked with the segment borders (:data:`LOCKED`)."""
+    the surface's own boundary move, as the vertices ``mesh`` marks :data:`LOCKED` (with the cuts among
+    them: :func:`_with_cuts`)."""
     pieces = []
     for slab in range(slabs.count):
         chosen = slabs.face_slab == slab
         if not chosen.any():
             continue
-        inside, outside = np.zeros(mesh.n_vertices, bool), np.zeros(mesh.n_vertices, bool)
-        inside[mesh.faces[chosen]] = True
-        outside[mesh.faces[~chosen]] = True
-        locked = np.maximum(mesh.vertex_scalars[LOCKED], inside & outside)
-        part = piece(mesh.with_(vertex_scalars={LOCKED: locked}), chosen)
+        part = piece(mesh, chosen)
         share = max(4, round(options["targetfacenum"] * part.n_faces / mesh.n_faces))
         pieces.append(_collapse_isolated(part, dict(options, targetfacenum=share)))
     return weld(concatenate(pieces))
+
+
+def _with_cuts(mesh: Mesh, slabs: Slabs) -> np.ndarray:
+    """(n,) float64 ``mesh``'s :data:`LOCKED` marks with every vertex on a cut between two slabs added
+    (a vertex whose faces lie in more than one slab)."""
+    corner_slab = np.repeat(slabs.face_slab, 3)
+    lowest = np.full(mesh.n_vertices, slabs.count, np.int32)
+    highest = np.full(mesh.n_vertices, -1, np.int32)
+    np.minimum.at(lowest, mesh.faces.ravel(), corner_slab)
+    np.maximum.at(highest, mesh.faces.ravel(), corner_slab)
+    return np.maximum(mesh.vertex_scalars[LOCKED], (highest > lowest).astype(np.float64))
+
+
+def _fewest_faces(mesh: Mesh, slabs: Slabs, rings: bool) -> int:
+    """The fewest faces a level decimated in ``slabs`` may have with each slab's kept vertices at most
+    :data:`EXACT_BORDER_SHARE` of its share of the faces: the :data:`LOCKED` ones, and with ``rings``
+    (locked through MeshLab's selection) the other vertices of their faces too."""
+    locked = mesh.vertex_scalars[LOCKED] > 0.5
+    fewest = 0
+    for slab in range(slabs.count):
+        faces = mesh.faces[slabs.face_slab == slab]
+        if not len(faces):
+            continue
+        hit = locked[faces]
+        kept = np.zeros(mesh.n_vertices, bool)
+        kept[faces[hit.any(axis=1)] if rings else faces[hit]] = True
+        fewest = max(fewest, math.ceil(np.count_nonzero(kept) / EXACT_BORDER_SHARE * mesh.n_faces / len(faces)))
+    return fewest
 
 
 def _collapse_isolated(mesh: Mesh, options: dict) -> Mesh:
