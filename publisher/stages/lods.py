@@ -62,20 +62,16 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     name : the level's name, for messages
     slab_shift, max_faces : a mesh of more than ``max_faces`` (default :data:`.slabs.SLAB_FACES`) faces
         is decimated in slabs (:func:`decimate_in_slabs`) whose planes are moved by ``slab_shift`` of a slab
+
+    The surface's own boundary is kept with ``settings.preserve_boundary`` while its vertices number at
+    most :data:`EXACT_BORDER_SHARE` of ``faces`` (:func:`_boundary_kept`).
     """
     multi = mesh.n_faces > 0 and not np.all(mesh.labels == mesh.labels[0])
     split = multi and exact_borders
     if split and border_vertices is not None:
         mesh = simplify_borders(mesh, border_vertices)
     budget = EXACT_BORDER_SHARE * faces
-    boundary = np.count_nonzero(open_boundary(mesh)) if mesh.n_faces else 0
-    keep_boundary = settings.preserve_boundary and boundary <= budget
-    if settings.preserve_boundary and not keep_boundary:
-        # a surface reconstructed to the scan's noise has holes everywhere the trim took invented
-        # surface away; kept, their vertices outnumber a coarse level's faces
-        warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the surface's {boundary:,} "
-                      "boundary vertices (its holes and edges) in place; at this level the boundary is "
-                      "simplified too", PublisherWarning, stacklevel=3)
+    keep_boundary, boundary = _boundary_kept(mesh, faces, settings.preserve_boundary, name)
     borders = find_border_vertices(mesh) if split else np.zeros(0, np.int64)
     if split and len(borders) + (boundary if keep_boundary else 0) > budget:
         # borders too long for this face budget: locked border vertices would leave the decimation
@@ -109,6 +105,21 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
         return decimate_in_slabs(source, slabs, options)
     out = _collapse_isolated(source, options)
     return weld(out) if split else out
+
+
+def _boundary_kept(mesh: Mesh, faces: int, preserve: bool, name: str) -> tuple[bool, int]:
+    """Whether a level of ``faces`` faces keeps ``mesh``'s open boundary in place (asked by ``preserve``,
+    and its vertices at most :data:`EXACT_BORDER_SHARE` of the faces), and how many vertices it has; a
+    warning when asked but too many."""
+    boundary = int(np.count_nonzero(open_boundary(mesh))) if mesh.n_faces else 0
+    keep = preserve and boundary <= EXACT_BORDER_SHARE * faces
+    if preserve and not keep:
+        # a surface reconstructed to the scan's noise has holes everywhere the trim took invented
+        # surface away; kept, their vertices outnumber a coarse level's faces
+        warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the surface's {boundary:,} "
+                      "boundary vertices (its holes and edges) in place; at this level the boundary is "
+                      "simplified too", PublisherWarning, stacklevel=4)
+    return keep, boundary
 
 
 STEP_SHARE = 0.9
