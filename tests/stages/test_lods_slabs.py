@@ -15,24 +15,12 @@ from publisher.stages import lods as lods_stage
 from publisher.stages.lods import decimate, make_lods
 from publisher.stages.qa import deviation
 from publisher.stages.slabs import slabs_of
+from tests.surface_helpers import wavy_column
 
 
 @pytest.fixture(scope="module")
 def column() -> Mesh:
-    """A wavy open cylinder 6 tall, 1 across (the longest axis y), about 96,000 faces, two segments."""
-    around, rows = 240, 200
-    theta = np.linspace(0, 2 * np.pi, around, endpoint=False)
-    y = np.linspace(-3.0, 3.0, rows + 1)
-    tt, yy = np.meshgrid(theta, y)
-    r = 0.5 + 0.02 * np.sin(7 * tt) * np.cos(5 * yy)
-    v = np.stack([(r * np.cos(tt)).ravel(), yy.ravel(), (r * np.sin(tt)).ravel()], axis=1)
-    i, j = np.meshgrid(np.arange(rows), np.arange(around), indexing="ij")
-    a = i * around + j
-    b = i * around + (j + 1) % around
-    c, d = a + around, b + around
-    f = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
-    labels = (v[f].mean(axis=1)[:, 1] > 1.0).astype(np.int32)
-    return Mesh(v, f.astype(np.int32), labels=labels)
+    return wavy_column()
 
 
 def test_the_slabs_hold_their_share_of_the_faces(column):
