@@ -16,7 +16,8 @@ fraction of a cell apart. Each run of one tile's chain whose vertices are neares
 neighbour is paired with that chain's stretch between the vertices nearest the run's ends, and the thin
 strip between them is filled by a ladder of triangles (at each step the shorter of the two candidate
 rungs, oriented as both tiles' faces; where MeshLab's normal propagation oriented a piece of one tile
-the other way, the strip is closed all the same). Where four tiles meet along a grid line, each tile's
+the other way, the strip is closed all the same). An edge of a chain joins one strip only, so no edge
+of the stitched surface has three faces. Where four tiles meet along a grid line, each tile's
 border ends in a vertex on that line; those vertices (within the pairing tolerance) are welded into one,
 which closes the last gap. The refinement onto the cloud (:mod:`.refine`) then moves the vertices on
 either side of a seam onto the same local fits. Borders of the scan itself stay borders.
@@ -491,23 +492,28 @@ def _zip(a_chains, b_chains, positions: np.ndarray, tolerance: float) -> list[tu
 
     Each vertex of an ``a`` chain is labelled by the ``b`` chain of its nearest ``b`` vertex (none
     beyond ``tolerance``); each run of one label is laddered to the stretch of that chain between the
-    vertices nearest the run's ends (the neighbour's border runs the other way). Where the tiles'
-    borders leave the plane at different places (a border of the scan crossing it), the runs end and
-    the borders stay open."""
+    vertices nearest the run's ends (the neighbour's border runs the other way). An edge of a ``b``
+    chain joins one strip only (where two runs reach for the same stretch, the later one takes what is
+    left of it), so no edge of the stitched surface has more than two faces. Where the tiles' borders
+    leave the plane at different places (a border of the scan crossing it), the runs end and the
+    borders stay open."""
     if not a_chains or not b_chains:
         return []
     b_vertices = np.concatenate([chain for chain, _ in b_chains])
     b_id = np.repeat(np.arange(len(b_chains)), [len(chain) for chain, _ in b_chains])
     b_at = np.concatenate([np.arange(len(chain)) for chain, _ in b_chains])
+    taken = [np.zeros(len(chain), bool) for chain, _ in b_chains]  # edge k: chain[k] -> chain[k + 1]
     tree = cKDTree(positions[b_vertices])
     out = []
     for a, a_closed in a_chains:
         d, k = tree.query(positions[a])
         labels = np.where(d <= tolerance, b_id[k], -1)
         at = b_at[k]
-        if a_closed and (labels == labels[0]).all() and labels[0] >= 0 and b_chains[labels[0]][1]:
+        if (a_closed and (labels == labels[0]).all() and labels[0] >= 0 and b_chains[labels[0]][1]
+                and not taken[labels[0]].any()):
             b = b_chains[labels[0]][0][::-1]
             b = np.roll(b, -int(np.argmin(np.sum((positions[b] - positions[a[0]]) ** 2, axis=1))))
+            taken[labels[0]][:] = True
             out += _ladder(np.append(a, a[0]), np.append(b, b[0]), positions)
             continue
         if a_closed:  # start the loop where its label changes, then treat it as open
@@ -523,13 +529,34 @@ def _zip(a_chains, b_chains, positions: np.ndarray, tolerance: float) -> list[tu
                 if last == len(a) - 1 and not a_closed:
                     j = _reach(b, j, -1, positions[a[-1]], positions, tolerance)
             if i >= j:
-                stretch = b[j:i + 1][::-1]
+                stretch = np.arange(j, i + 1)[::-1]
             elif b_closed:
-                stretch = np.concatenate([b[j:], b[:i + 1]])[::-1]
+                stretch = np.concatenate([np.arange(j, len(b)), np.arange(i + 1)])[::-1]
             else:  # b runs the same way: its normals were oriented the other way there; closed all the same
-                stretch = b[i:j + 1]
-            out += _ladder(a[first:last + 1], stretch, positions)
+                stretch = np.arange(i, j + 1)
+            stretch = _untaken(stretch, taken[labels[first]])
+            out += _ladder(a[first:last + 1], b[stretch], positions)
     return out
+
+
+def _untaken(stretch: np.ndarray, taken: np.ndarray) -> np.ndarray:
+    """The longest part of ``stretch`` (k,) consecutive positions along a chain of ``len(taken)``
+    vertices whose edges no strip has yet taken (``taken`` (n,) bool by edge, updated); one vertex, its
+    middle, when every edge is taken: a run of the other chain is then fanned to it."""
+    if len(stretch) < 2:
+        return stretch
+    p, q = stretch[:-1], stretch[1:]
+    edge = np.where(q == p + 1, p, np.where(p == q + 1, q, len(taken) - 1))  # the last: a closed chain's wrap
+    free = ~taken[edge]
+    if not free.any():
+        return stretch[len(stretch) // 2:len(stretch) // 2 + 1]
+    runs = _runs(np.where(free, 1, -1))  # runs of two or more free edges
+    if runs:
+        start, end = max(runs, key=lambda r: r[1] - r[0])
+    else:
+        start = end = int(np.flatnonzero(free)[0])
+    taken[edge[start:end + 1]] = True
+    return stretch[start:end + 2]
 
 
 def _weld_grid_lines(vertices: np.ndarray, on_line: np.ndarray, tolerance: float) -> np.ndarray:

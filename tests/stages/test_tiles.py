@@ -197,3 +197,21 @@ def test_each_tile_done_is_a_progress_step():
     _, report = reconstruct(cloud, settings, index, progress=lambda: steps.append(1))
     assert index.tile_size == 1.2 and index.tiles == report.tiles == len(steps) >= 3
     assert index_cloud(cloud, Reconstruction(depth=7)).tiles == 0   # 20,000 points: whole
+
+
+def test_two_runs_reaching_for_one_stretch_share_it_without_a_third_face():
+    """Two border chains of one tile near the same chain of its neighbour (a hole of the tile by the
+    plane splits its border): every edge of the neighbour's chain joins one strip, so no edge of the
+    stitched surface has three faces."""
+    b = np.arange(21)[::-1]                          # the neighbour's chain runs the other way
+    a1, a2 = 21 + np.arange(13), 34 + np.arange(13)  # x 0..12 and 8..20
+    positions = np.concatenate([np.column_stack([np.arange(21.0), np.zeros(21), np.zeros(21)]),
+                                np.column_stack([np.arange(13.0), np.full(13, 0.2), np.zeros(13)]),
+                                np.column_stack([8 + np.arange(13.0), np.full(13, 0.4), np.zeros(13)])])
+    strips = np.array(T._zip([(a1, False), (a2, False)], [(b, False)], positions, tolerance=0.5))
+    edges = np.sort(np.concatenate([strips[:, [0, 1]], strips[:, [1, 2]], strips[:, [2, 0]]]), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    on_b = np.all(unique < 21, axis=1)
+    assert on_b.sum() == 20 and counts[on_b].max() == 1  # each of b's 20 edges in exactly one strip
+    chain_a = np.all(unique >= 21, axis=1) & (np.abs(unique[:, 0] - unique[:, 1]) == 1)
+    assert counts[chain_a].max() == 1  # and each edge of a1 and a2 too
