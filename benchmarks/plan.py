@@ -55,6 +55,7 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
     child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     stages: dict[str, dict] = {}
     notes: list[str] = []
+    plans: list[dict] = []
     current = ["start"]
     peaks: dict[str, int] = {}
     last = [0]  # the latest sample: a stage shorter than the sampling interval has at least that
@@ -73,6 +74,8 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
                 current[0] = "between"
             elif event.get("event") == "note":
                 notes.append(event["text"])
+                if "plan" in event.get("data", {}):
+                    plans.append(event["data"]["plan"])
 
     reader = threading.Thread(target=read_events, daemon=True)
     reader.start()
@@ -91,7 +94,8 @@ def measured_build(project: Path, out: Path, extra: list[str] = ()) -> dict:
     result = json.loads(stdout)
     for name, stage in stages.items():
         stage["peak"] = peaks.get(name, 0)
-    return {"stages": stages, "wall": wall, "peak": overall, "notes": notes, "result": result}
+    return {"stages": stages, "wall": wall, "peak": overall, "notes": notes, "result": result,
+            "plan": plans[0] if plans else None}
 
 
 def prepared(folder: Path, points: int, depth_drop: int = 0, laz: bool = False) -> tuple[Path, dict]:
@@ -143,8 +147,9 @@ def workload_of(run: dict, project: Path):
 
     result = run["result"]
     recon = result["reconstruction"] or {}
+    share = ((run.get("plan") or {}).get("workload") or {}).get("tiled_share", 1.0)  # as the build planned it
     return Workload(result["input_points"], _held(project), recon.get("poisson_points", 0),
-                    result["levels"][0]["faces"], recon.get("depth"))
+                    result["levels"][0]["faces"], recon.get("depth"), share)
 
 
 def measure(points: int, drop: int, folder: Path, runs: Path, laz: bool = False) -> dict:
@@ -206,7 +211,15 @@ def fit(runs_folder: Path) -> None:
     import numpy as np
     from scipy.optimize import nnls
 
-    from publisher.plan import CALIBRATION_FILE, FEATURES, Calibration, Workload, machine_cores, machine_memory
+    from publisher.plan import (
+        CALIBRATION_FILE,
+        FEATURES,
+        THREADED,
+        Calibration,
+        Workload,
+        machine_cores,
+        machine_memory,
+    )
 
     runs = [json.loads(p.read_text()) for p in sorted(runs_folder.glob("*.json"))]
     for run in runs:
@@ -218,8 +231,10 @@ def fit(runs_folder: Path) -> None:
     stages = {}
     for name in names:
         seconds = np.array([r["stages"].get(name, {}).get("seconds", 0.0) for r in runs])
+        # a tiled reconstruction holds its share of the whole one's memory (publisher.plan.estimate)
+        share = np.array([r["workload"].tiled_share if name in THREADED else 1.0 for r in runs])
         extra = np.array([max(r["stages"].get(name, {}).get("peak", 0) - r["workload"].scan_bytes, 0)
-                          for r in runs], float)
+                          for r in runs], float) / share
         cs, _ = nnls(x / scale, seconds)
         cb, _ = nnls(x / scale, extra)
         stages[name] = (tuple(float(v) for v in cs / scale), tuple(float(v) for v in cb / scale))
@@ -228,6 +243,7 @@ def fit(runs_folder: Path) -> None:
                                        "runs": [{"points": r["workload"].points, "depth": r["workload"].depth,
                                                  "poisson_points": r["workload"].poisson_points,
                                                  "faces": r["workload"].faces, "wall": round(r["wall"], 1),
+                                                 "tiled_share": round(r["workload"].tiled_share, 3),
                                                  "peak": r["peak"], "load": round(r.get("load", 0), 1)}
                                                 for r in runs]})
     CALIBRATION_FILE.write_text(json.dumps(calibration.to_json(), indent=1) + "\n")
