@@ -7,7 +7,8 @@ each in a process of its own so that its peak memory is its own: whole (``tiles 
 memory of the run's own process and of its largest child (the Poisson child, a pool or Dask worker),
 faces, the tiles; for the tiled runs the mean and RMS distance to the whole surface (both ways, MeshLab's
 Hausdorff sampling: publisher.stages.qa.deviation) and the boundary edges within one Poisson cell of a
-tile plane, beside the whole surface's count there (borders of the scan crossing the planes).
+tile plane, beside the whole surface's count there (borders of the scan crossing the planes), and the
+edges of three or more faces.
 
 Usage: python benchmarks/tiles.py [--points N] [--size S] [--depth D|auto] [--threads T] [--workers W]
 """
@@ -74,6 +75,7 @@ def _load(path: Path) -> Mesh:
 
 
 def compare(args) -> None:
+    from publisher.inspect import topology
     from publisher.stages.qa import deviation
     from publisher.stages.tiles import POISSON_SCALE, seam_boundary_edges, tile_grid
 
@@ -96,8 +98,9 @@ def compare(args) -> None:
           f"{args.size:g} ({'x'.join(map(str, grid.counts))} grid), whole with {args.threads} threads, "
           f"tiled with {args.workers} workers\n")
     print("| run | time s | peak GiB (own) | peak GiB (largest child) | faces | tiles | mean mm | RMS mm "
-          "| mean mm (whole to tiled) | boundary edges at tile planes | of them away from the whole's borders |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| mean mm (whole to tiled) | boundary edges at tile planes | of them away from the whole's borders "
+          "| edges of three or more faces |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     scan_border = cKDTree(whole.vertices[np.unique(_boundary(whole))])
     for row in rows:
         mesh = row["mesh"]
@@ -109,7 +112,8 @@ def compare(args) -> None:
             (f"{1000 * there.mean:.3f}", f"{1000 * there.rms:.3f}", f"{1000 * back.mean:.3f}")
         print(f"| {row['kind']} | {row['seconds']:.1f} | {row['own_gib']:.2f} | {row['child_gib']:.2f} | "
               f"{row['faces']:,} | {row['tiles']} | {mean} | {rms} | {mean_back} | "
-              f"{seam_boundary_edges(mesh, grid, cell)} | {_cracks(mesh, grid, cell, scan_border)} |")
+              f"{seam_boundary_edges(mesh, grid, cell)} | {_cracks(mesh, grid, cell, scan_border)} | "
+              f"{topology(mesh).non_manifold_edges} |")
     bands = sample_bands()
     print("\nSegments by the sample's own band rules (samples/column/publisher.toml): each one's share of the "
           "surface's area, %\n")
