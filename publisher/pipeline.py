@@ -185,9 +185,12 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
     colour or texture; larger levels, levels whose vertices hold ``settings.vertex_colour_share`` of the
     source's colour values, and levels whose atlas fits no allowed size keep per-vertex colour (with a
     warning for the latter)."""
+    from scipy.spatial import cKDTree
+
     from .stages.texture import colour_samples, keeps_vertex_colour, texture_mesh, texture_size
 
     samples = colour_samples(source)
+    index = None  # a point cloud's k-d tree, built for the first level baked from it
     band = (settings.min_texels_per_face, settings.max_texels_per_face)
     largest = settings.size
     out = []
@@ -199,10 +202,12 @@ def texture_lods(lods: list[Lod], source: Mesh, settings: TextureSettings, progr
                          and keeps_vertex_colour(lod.mesh.n_vertices, samples, settings.vertex_colour_share))):
             size = texture_size(lod.mesh.n_faces, samples, texels_per_sample=settings.texels_per_sample,
                                 texels_per_face=band, smallest=min(settings.min_size, largest), largest=largest)
+            if index is None and source.is_point_cloud:
+                index = cKDTree(source.vertices, copy_data=False)
             while True:  # an atlas of many charts may need more room than the rule gives
                 try:
                     mesh = texture_mesh(lod.mesh, source, size=size, padding=settings.padding,
-                                        max_chart_area_fraction=settings.max_chart_area_fraction)
+                                        max_chart_area_fraction=settings.max_chart_area_fraction, index=index)
                 except StageError as exc:
                     if size < largest:
                         size *= 2

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pymeshlab
 from PIL import Image
+from scipy.spatial import cKDTree
 
 from .. import meshlab
 from ..child import run_in_child
@@ -184,7 +185,7 @@ def source_attribute(source: Mesh) -> str:
 
 
 def bake(target: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
-         max_distance: float = 0.02, background: str = "mean") -> Texture:
+         max_distance: float = 0.02, background: str = "mean", index: cKDTree | None = None) -> Texture:
     """Bake the colour of ``source`` into a ``size`` x ``size`` texture mapped by ``target``'s UVs.
 
     target : a mesh with wedge UVs (from :func:`publisher.stages.atlas.unwrap`)
@@ -195,12 +196,26 @@ def bake(target: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
     max_distance : search radius for the closest source point, as a fraction of the source's
         bounding-box diagonal (texels farther from the source keep MeshLab's pull-push fill)
     background : "mean" fills texels farther than ``padding`` from any chart with the charts' mean
-        colour (smaller PNGs, clean mip levels), "pullpush" keeps MeshLab's smooth fill
+        colour (smaller PNGs, clean mip levels), "pullpush" keeps MeshLab's smooth fill (a point cloud's
+        bake has the mean there too)
+    index : a k-d tree on a point cloud ``source``'s vertices, to bake from many levels (built here
+        when not given)
+
+    A point cloud is baked without MeshLab (:func:`_nearest_bake`: the same nearest point MeshLab's
+    transfer takes, through the k-d tree on the cloud's own array), so a survey-size cloud is not
+    copied into MeshLab for every level.
 
     Returns a :class:`Texture` with a (size, size, 3) uint8 image (``encoded`` None).
     """
     if target.uvs is None or target.n_faces == 0:
         raise StageError("the bake target needs wedge UVs (run unwrap first)")
+    if source.is_point_cloud:
+        if source.colors is None:
+            raise StageError("the colour source has neither vertex colours nor a texture")
+        image, coloured = _nearest_bake(target, source, size, max_distance,
+                                        index if index is not None else cKDTree(source.vertices, copy_data=False))
+        fill = np.rint(image[coloured].mean(axis=0)).astype(np.uint8) if coloured.any() else None
+        return Texture(dilate(image, coloured, padding, fill))
     args = (target, source, size, max_distance)
     if source.n_vertices + target.n_vertices >= ISOLATED_VERTICES:  # a long MeshLab call: interruptible
         image = run_in_child(_meshlab_bake, *args, what="texture bake")
@@ -217,6 +232,31 @@ ISOLATED_VERTICES = 1_000_000
 """Bakes whose source and target have at least this many vertices between them run in a child process
 (:mod:`publisher.child`): an interrupt then stops the build at once, and MeshLab's copy of a survey-size
 source is given back after each level."""
+
+
+BAKE_CHUNK = 1_000_000
+"""Texels looked up in the k-d tree at once by a point cloud's bake."""
+
+
+def _nearest_bake(target: Mesh, source: Mesh, size: int, max_distance: float,
+                  index: cKDTree) -> tuple[np.ndarray, np.ndarray]:
+    """((size, size, 3) uint8 image, (size, size) bool coloured): each texel of ``target``'s charts gets
+    the colour of the point of the cloud ``source`` (``index`` its k-d tree) nearest the texel's place on
+    the target's surface, as MeshLab's transfer from a point cloud does; texels with no point within
+    ``max_distance`` of the cloud's diagonal stay uncoloured (black), as do texels outside the charts."""
+    texel, face, bary = rasterise(target.uvs, size)
+    image = np.zeros((size * size, 3), np.uint8)
+    coloured = np.zeros(size * size, bool)
+    reach = max_distance * source.diagonal()
+    for start in range(0, len(texel), BAKE_CHUNK):
+        part = slice(start, start + BAKE_CHUNK)
+        corners = target.vertices[target.faces[face[part]]]                        # (k, 3, 3)
+        places = np.einsum("kc,kcd->kd", bary[part].astype(np.float64), corners)  # (k, 3)
+        distance, nearest = index.query(places, k=1, distance_upper_bound=reach, workers=-1)
+        found = np.isfinite(distance)
+        image[texel[part][found]] = source.colors[nearest[found], :3]
+        coloured[texel[part][found]] = True
+    return image.reshape(size, size, 3), coloured.reshape(size, size)
 
 
 def _meshlab_bake(target: Mesh, source: Mesh, size: int, max_distance: float) -> np.ndarray:

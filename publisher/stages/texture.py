@@ -60,7 +60,7 @@ def keeps_vertex_colour(vertices: int, samples: int, share: float) -> bool:
 
 def texture_mesh(mesh: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
                  max_chart_area_fraction: float = 0.01, max_chart_faces: int | None = 1000,
-                 max_distance: float = 0.02, stats: dict | None = None) -> Mesh:
+                 max_distance: float = 0.02, stats: dict | None = None, index=None) -> Mesh:
     """``mesh`` with wedge UVs and a ``size`` x ``size`` texture baked from ``source``.
 
     mesh : a level of detail (its vertices, faces, colours and labels are kept; per-vertex colour stays
@@ -70,11 +70,12 @@ def texture_mesh(mesh: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4
     max_chart_area_fraction, max_chart_faces : chart size bounds (see :func:`unwrap`)
     max_distance : colour search radius as a fraction of the source diagonal (see :func:`bake`)
     stats : if given, filled with the atlas statistics
+    index : a point cloud ``source``'s k-d tree (``scipy.spatial.cKDTree``), shared by many levels
     """
     unwrapped = unwrap(mesh, resolution=size, padding=padding,
                        max_chart_area_fraction=max_chart_area_fraction, max_chart_faces=max_chart_faces,
                        stats=stats)
-    texture = bake(unwrapped, source, size=size, padding=padding, max_distance=max_distance)
+    texture = bake(unwrapped, source, size=size, padding=padding, max_distance=max_distance, index=index)
     return unwrapped.with_(texture=texture)
 
 
