@@ -9,7 +9,7 @@ boundary vertices outnumber the 1 % level's faces. The crop is reconstructed onc
 ``--tiles`` metres, as the whole column is tiled), then its levels are made twice from the same full
 surface: ``kept`` (every boundary vertex kept at every level, as before:
 publisher.stages.lods.EXACT_BORDER_SHARE set past any count) and ``default`` (the boundary simplified
-with a warning at a level whose boundary vertices pass a tenth of its faces). For each level: faces
+at a level whose boundary vertices pass a tenth of its faces). For each level: faces
 asked and made, seconds, and the mean and max distance of its samples to the full surface
 (publisher.stages.qa.DeviationTarget).
 
@@ -23,7 +23,6 @@ import re
 import sys
 import tempfile
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -81,15 +80,14 @@ def levels_of(full, settings, keep_always: bool) -> list[dict]:
         for level in sorted(settings.levels, key=lambda lv: -lods_stage.target_faces(lv, full.n_faces)):
             faces = lods_stage.target_faces(level, full.n_faces)
             start = time.perf_counter()
-            with warnings.catch_warnings(record=True) as said:
-                warnings.simplefilter("always")
-                mesh = lods_stage.decimate(previous, faces, settings, name=level.label)
+            kept = lods_stage.boundary_kept(previous, faces, settings.preserve_boundary)[0]
+            mesh = lods_stage.decimate(previous, faces, settings, name=level.label)
             seconds = time.perf_counter() - start
             previous = mesh
             measured = target.measure(mesh)
             rows.append({"level": level.label, "asked": faces, "made": mesh.n_faces, "seconds": seconds,
                          "mean": measured.mean, "max": measured.max,
-                         "simplified": any("boundary is simplified" in str(w.message) for w in said)})
+                         "simplified": not kept})
             print(f"  {'kept' if keep_always else 'default'} {level.label}: {mesh.n_faces:,} faces", flush=True)
         return rows
     finally:

@@ -303,7 +303,7 @@ class LodSettings(_Section):
     the full mesh (slightly closer to it)."""
     preserve_boundary: bool = True
     """Keep open borders of the surface in place while decimating; default on. A level whose border
-    vertices pass a tenth of its faces simplifies them anyway (with a warning). Off spends fewer faces
+    vertices pass a tenth of its faces simplifies them anyway (its paradata says so). Off spends fewer faces
     on borders, which then shrink."""
     boundary_weight: float = Field(1.0, gt=0, le=1000)
     """How strongly borders are kept (MeshLab's boundary weight); default 1."""

@@ -186,13 +186,25 @@ def estimate(workload: Workload, limit: int, machine: int | None = None, threads
     return Plan(workload, tuple(stages), limit, machine or machine_memory(), threads, cores)
 
 
-def cloud_workload(points: np.ndarray, held: int, depth: int, faces: int) -> Workload:
+def cloud_workload(points: np.ndarray, held: int, depth: int, faces: int, tiled: float = 1.0) -> Workload:
     """The workload of reconstructing ``points`` (n, 3) float64 at ``depth`` into about ``faces`` faces;
-    ``held`` the bytes the scan holds. The Poisson points are counted exactly (:mod:`.stages.subsample`)."""
+    ``held`` the bytes the scan holds, ``tiled`` its :func:`tiled_share`. The Poisson points are counted
+    exactly (:mod:`.stages.subsample`)."""
     from .stages.subsample import poisson_sample
 
     sample = poisson_sample(points, depth)
-    return Workload(len(points), held, sample.count(len(points)), faces, depth)
+    return Workload(len(points), held, sample.count(len(points)), faces, depth, tiled)
+
+
+def tiled_share(points: np.ndarray, size: float | None, threads: int) -> float:
+    """The share of the whole reconstruction's memory that a reconstruction of ``points`` (n, 3) in tiles of
+    ``size`` holds at once: the ``threads`` workers' fullest tiles, their overlaps counted, against the
+    whole cloud; 1.0 for a whole reconstruction (``size`` None)."""
+    if size is None:
+        return 1.0
+    from .stages.tiles import fullest_tile_points
+
+    return min(1.0, threads * fullest_tile_points(points, size) * TILE_OVERLAP_SHARE / len(points))
 
 
 def mesh_workload(vertices: int, faces: int, held: int) -> Workload:
@@ -235,14 +247,12 @@ def plan_build(mesh, settings, limit: int, index=None, threads: int | None = Non
         return estimate(mesh_workload(mesh.n_vertices, mesh.n_faces, held), limit, threads=threads), None
     from .model import Mesh
     from .stages.reconstruct import trial_faces
-    from .stages.tiles import fullest_tile_points
 
     cloud = Mesh(mesh.vertices, normals=mesh.normals)
     faces = trial_faces(cloud, settings, index.depth, tree=index.tree)
     size = index.tile_size
     if size is not None:  # each tile's Poisson has its share of the subsample, the workers' fullest tiles at once
-        fullest = fullest_tile_points(mesh.vertices, size)
-        share = min(1.0, (threads or settings.threads) * fullest * TILE_OVERLAP_SHARE / mesh.n_vertices)
+        share = tiled_share(mesh.vertices, size, threads or settings.threads)
         workload = Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth, share)
         return estimate(workload, limit, threads=threads), None
     plan = estimate(Workload(mesh.n_vertices, held, index.sample.count(mesh.n_vertices), faces, index.depth),

@@ -77,13 +77,18 @@ def expected_faces(cloud: Mesh, depth: int) -> int:
 def planned_depth(scan: Scan, depth: int, faces: int) -> tuple[int, int, list[str]]:
     """(depth, faces, comment lines): the plan of reconstructing ``scan``'s cloud at the density's
     ``depth`` on this machine under the default memory limit, and, when it does not fit, the largest
-    smaller depth that does (:mod:`publisher.plan`)."""
-    from .plan import cloud_workload, estimate, held_bytes, machine_cores, machine_memory
+    smaller depth that does (:mod:`publisher.plan`). A cloud that the default ``tiles = "auto"`` cuts
+    into tiles is planned in tiles, as the build will plan it."""
+    from .plan import cloud_workload, estimate, held_bytes, machine_cores, machine_memory, tiled_share
+    from .stages.tiles import tile_size_for
 
     machine = machine_memory()
     limit = LimitsSettings().memory_bytes(machine)
     held = held_bytes(scan.mesh)
-    plan = estimate(cloud_workload(scan.mesh.vertices, held, depth, faces), limit)
+    settings = ReconstructionSettings()
+    points = scan.mesh.vertices
+    tiled = tiled_share(points, tile_size_for(points, settings), settings.threads)
+    plan = estimate(cloud_workload(points, held, depth, faces, tiled), limit)
     where = (f"plan on this machine ({machine_cores()} cores, {human_bytes(machine)}; the build may use "
              f"{LimitsSettings().memory} of it, [limits] memory):")
     if plan.fits:
@@ -91,7 +96,7 @@ def planned_depth(scan: Scan, depth: int, faces: int) -> tuple[int, int, list[st
     lines = [where, f"  depth {depth} (the density's) needs about {human_bytes(plan.peak_bytes)}: it does not fit"]
     for smaller in range(depth - 1, 7, -1):
         fewer = faces // 4 ** (depth - smaller)
-        candidate = estimate(cloud_workload(scan.mesh.vertices, held, smaller, fewer), limit)
+        candidate = estimate(cloud_workload(points, held, smaller, fewer, tiled), limit)
         if candidate.fits:
             warnings.warn(f"{scan.sources[0]}: Poisson depth {depth} would need about "
                           f"{human_bytes(plan.peak_bytes)}, more than the {human_bytes(limit)} a build may use "

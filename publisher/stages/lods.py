@@ -26,7 +26,7 @@ from ..segmentation.borders import simplify_borders, split_at_borders, weld
 from .reconstruct import ColourSource
 from .slabs import SLAB_FACES, Slabs, piece, slabs_of
 
-__all__ = ["make_lods", "decimate", "remesh", "target_faces"]
+__all__ = ["make_lods", "decimate", "remesh", "target_faces", "boundary_kept", "open_boundary"]
 
 
 EXACT_BORDER_SHARE = 0.10
@@ -51,7 +51,7 @@ def target_faces(level: LodLevel, full_faces: int) -> int:
 
 def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
              border_vertices: int | None = None, name: str = "", slab_shift: float = 0.0,
-             max_faces: int | None = None) -> Mesh:
+             max_faces: int | None = None, boundary: tuple[bool, int] | None = None) -> Mesh:
     """Quadric edge collapse of ``mesh`` to about ``faces`` faces; labels kept, colours not refreshed.
 
     exact_borders : with several segments, cut the mesh apart along their borders and keep every
@@ -63,15 +63,18 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     slab_shift, max_faces : a mesh of more than ``max_faces`` (default :data:`.slabs.SLAB_FACES`) faces
         is decimated in slabs (:func:`decimate_in_slabs`) whose planes are moved by ``slab_shift`` of a slab
 
-    The surface's own boundary is kept with ``settings.preserve_boundary`` while its vertices number at
-    most :data:`EXACT_BORDER_SHARE` of ``faces`` (:func:`_boundary_kept`).
+    boundary : :func:`boundary_kept` of ``mesh`` for ``faces``, when the caller has it: the surface's own
+        boundary is kept with ``settings.preserve_boundary`` while its vertices number at most
+        :data:`EXACT_BORDER_SHARE` of ``faces``
     """
     multi = mesh.n_faces > 0 and not np.all(mesh.labels == mesh.labels[0])
     split = multi and exact_borders
     if split and border_vertices is not None:
         mesh = simplify_borders(mesh, border_vertices)
     budget = EXACT_BORDER_SHARE * faces
-    keep_boundary, boundary = _boundary_kept(mesh, faces, settings.preserve_boundary, name)
+    if boundary is None:
+        boundary = boundary_kept(mesh, faces, settings.preserve_boundary)
+    keep_boundary, boundary = boundary
     borders = find_border_vertices(mesh) if split else np.zeros(0, np.int64)
     if split and len(borders) + (boundary if keep_boundary else 0) > budget:
         # borders too long for this face budget: locked border vertices would leave the decimation
@@ -107,19 +110,13 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     return weld(out) if split else out
 
 
-def _boundary_kept(mesh: Mesh, faces: int, preserve: bool, name: str) -> tuple[bool, int]:
-    """Whether a level of ``faces`` faces keeps ``mesh``'s open boundary in place (asked by ``preserve``,
-    and its vertices at most :data:`EXACT_BORDER_SHARE` of the faces), and how many vertices it has; a
-    warning when asked but too many."""
-    boundary = int(np.count_nonzero(open_boundary(mesh))) if mesh.n_faces else 0
-    keep = preserve and boundary <= EXACT_BORDER_SHARE * faces
-    if preserve and not keep:
-        # a surface reconstructed to the scan's noise has holes everywhere the trim took invented
-        # surface away; kept, their vertices outnumber a coarse level's faces
-        warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the surface's {boundary:,} "
-                      "boundary vertices (its holes and edges) in place; at this level the boundary is "
-                      "simplified too", PublisherWarning, stacklevel=4)
-    return keep, boundary
+def boundary_kept(mesh: Mesh, faces: int, preserve: bool) -> tuple[bool, int]:
+    """(whether a level of ``faces`` faces keeps ``mesh``'s open boundary in place, how many vertices the
+    boundary has): kept when ``preserve`` asks and they number at most :data:`EXACT_BORDER_SHARE` of the
+    faces. A surface reconstructed to the scan's noise has holes wherever the trim took invented surface
+    away; kept, their vertices can outnumber a coarse level's faces."""
+    count = int(np.count_nonzero(open_boundary(mesh))) if mesh.n_faces else 0
+    return preserve and count <= EXACT_BORDER_SHARE * faces, count
 
 
 STEP_SHARE = 0.9
@@ -299,14 +296,15 @@ def make_lods(full: Mesh, settings: Lods, progress=None, exact_borders: bool = T
             start = previous if settings.cascade else full
             params["decimated_from"] = previous_name if settings.cascade else "full"
             keep = int(np.ceil(full_border * (faces / max(full.n_faces, 1)) ** BORDER_EXPONENT))
+            boundary = boundary_kept(start, faces, settings.preserve_boundary)
             mesh = decimate(start, faces, settings, exact_borders, keep, level.label,
-                            slab_shift=0.5 * (quadric % 2))  # a cascade's slabs are cut in turn elsewhere
+                            slab_shift=0.5 * (quadric % 2), boundary=boundary)  # slabs cut in turn elsewhere
             quadric += 1
             previous, previous_name = mesh, level.label
             if settings.recolour:
                 mesh = colour.transfer(mesh)
             params.update(quality_threshold=settings.quality_threshold,
-                          preserve_boundary=settings.preserve_boundary)
+                          preserve_boundary=boundary[0])  # what this level did (see boundary_kept)
         else:
             mesh = colour.transfer(remesh(full, faces, settings.remesh_algorithm))
             params.update(algorithm=settings.remesh_algorithm)

@@ -14,7 +14,7 @@ from publisher.config import LodSettings as Lods
 from publisher.errors import PublisherWarning
 from publisher.inspect import topology
 from publisher.model import Mesh
-from publisher.stages.lods import decimate, open_boundary
+from publisher.stages.lods import boundary_kept, decimate, open_boundary
 from publisher.stages.qa import deviation
 from tests.surface_helpers import wavy_column
 
@@ -44,16 +44,16 @@ def test_the_boundary_counts_every_hole(holed):
 def test_a_coarse_level_of_a_surface_full_of_holes_stays_on_it(holed, max_faces):
     """With its 4,000 boundary vertices kept, a level of 960 faces was a fan of slivers from one vertex
     across the column (about 4,400 faces, mean 0.16, max 0.48: the radius)."""
-    level, said = _decimated(holed, 960, exact_borders=False, max_faces=max_faces)
+    assert not boundary_kept(holed, 960, preserve=True)[0]
+    level, _ = _decimated(holed, 960, exact_borders=False, max_faces=max_faces)
     assert abs(level.n_faces - 960) <= 0.03 * 960
-    assert any("boundary is simplified" in s for s in said)
     measured = deviation(level, holed)
     assert measured.mean < 0.02 and measured.max < 0.25, measured
 
 
 def test_a_level_that_can_afford_the_boundary_keeps_it(holed):
-    level, said = _decimated(holed, holed.n_faces // 2, exact_borders=False)
-    assert not any("boundary" in s for s in said)
+    assert boundary_kept(holed, holed.n_faces // 2, preserve=True)[0]
+    level, _ = _decimated(holed, holed.n_faces // 2, exact_borders=False)
     kept, _ = cKDTree(level.vertices).query(holed.vertices[open_boundary(holed)])
     assert np.all(kept == 0)
     assert topology(level).holes == topology(holed).holes
@@ -74,8 +74,8 @@ def test_in_slabs_a_moving_boundary_is_as_close_as_whole_and_uncracked(holed, ra
 
 
 def test_segment_borders_stay_exact_while_the_boundary_moves(holed):
+    assert not boundary_kept(holed, holed.n_faces // 10, preserve=True)[0]
     level, said = _decimated(holed, holed.n_faces // 10, exact_borders=True, border_vertices=240)
-    assert any("boundary is simplified" in s for s in said)
     assert not any("segment borders" in s for s in said)
     # the two segments still meet along one shared polyline on y = 1 (no gap between them)
     shared = np.intersect1d(level.faces[level.labels == 0], level.faces[level.labels == 1])
