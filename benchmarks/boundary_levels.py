@@ -11,7 +11,8 @@ surface: ``kept`` (every boundary vertex kept at every level, as before:
 publisher.stages.lods.EXACT_BORDER_SHARE set past any count) and ``default`` (the boundary simplified
 at a level whose boundary vertices pass a tenth of its faces). For each level: faces
 asked and made, seconds, and the mean and max distance of its samples to the full surface
-(publisher.stages.qa.DeviationTarget).
+(publisher.stages.qa.DeviationTarget, the full surface whole in MeshLab: in slabs, the samples of the
+kept boundary's fans, far beyond the margin, are measured again and again, for over 20 minutes).
 
 Usage: python benchmarks/boundary_levels.py [--points N] [--side S] [--tiles T]
 """
@@ -76,7 +77,7 @@ def levels_of(full, settings, keep_always: bool) -> list[dict]:
     lods_stage.EXACT_BORDER_SHARE = float("inf") if keep_always else share
     try:
         rows, previous = [], full
-        target = DeviationTarget(full)
+        target = DeviationTarget(full, max_faces=full.n_faces)  # whole: a broken level's far samples in one pass
         for level in sorted(settings.levels, key=lambda lv: -lods_stage.target_faces(lv, full.n_faces)):
             faces = lods_stage.target_faces(level, full.n_faces)
             start = time.perf_counter()
