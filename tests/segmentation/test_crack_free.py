@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -42,11 +43,17 @@ def levels(request, column_surface):
                                  "segmentation": {"borders": request.param}}, source=Path("p.toml"))
     full, _ = segment_model(column_surface, project, np.zeros(3))
     settings = Lods(levels=(LodLevel(ratio=0.5), LodLevel(ratio=0.1), LodLevel(ratio=0.02)))
-    return request.param, make_lods(full, settings, exact_borders=request.param == "exact")
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        lods = make_lods(full, settings, exact_borders=request.param == "exact")
+    # the levels the build says are too coarse for exact borders ("the borders follow the faces")
+    following = {lod.name for lod in lods if any(f"level {lod.name}:" in str(w.message) and "follow the faces"
+                                                  in str(w.message) for w in said)}
+    return request.param, lods, following
 
 
 def test_no_level_has_a_boundary_the_original_lacked(levels):
-    _, lods = levels
+    _, lods, _ = levels
     original = _boundary_positions(lods[0].mesh)
     for lod in lods:
         pieces = _pieces(lod.mesh)
@@ -57,7 +64,8 @@ def test_no_level_has_a_boundary_the_original_lacked(levels):
 
 
 def test_border_vertices_of_adjacent_segments_coincide(levels):
-    mode, lods = levels
+    mode, lods, following = levels
+    assert following <= {"d2"}  # only the coarsest level may let its borders follow the faces
     full_border = set(map(tuple, lods[0].mesh.vertices[border_vertices(lods[0].mesh)]))
     for lod in lods:
         pieces = {int(p.labels[0]): p for p in _pieces(lod.mesh)}
@@ -66,7 +74,7 @@ def test_border_vertices_of_adjacent_segments_coincide(levels):
             shared = boundaries[a] & boundaries[b]
             assert len(shared) >= (8 if mode == "exact" else 1), (lod.name, a, b)
         border = set(map(tuple, lod.mesh.vertices[border_vertices(lod.mesh)]))
-        if mode == "exact":
+        if mode == "exact" and lod.name not in following:
             # the full mesh's own border vertices, at their exact positions, so the cuts stay on
             # their planes at every level
             assert border <= full_border, lod.name
@@ -75,14 +83,14 @@ def test_border_vertices_of_adjacent_segments_coincide(levels):
 
 
 def test_segment_face_counts_add_up(levels):
-    _, lods = levels
+    _, lods, _ = levels
     for lod in lods:
         counts = np.bincount(lod.mesh.labels, minlength=3)
         assert counts.sum() == lod.mesh.n_faces and (counts > 0).all(), lod.name
 
 
 def test_levels_reach_their_targets(levels):
-    mode, lods = levels
+    mode, lods, _ = levels
     full = lods[0].mesh.n_faces
     for lod in lods[1:]:
         target = lod.parameters["target_faces"]
