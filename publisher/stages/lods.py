@@ -62,7 +62,6 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     name : the level's name, for messages
     slab_shift, max_faces : a mesh of more than ``max_faces`` (default :data:`.slabs.SLAB_FACES`) faces
         is decimated in slabs (:func:`decimate_in_slabs`) whose planes are moved by ``slab_shift`` of a slab
-
     boundary : :func:`boundary_kept` of ``mesh`` for ``faces``, when the caller has it: the surface's own
         boundary is kept with ``settings.preserve_boundary`` while its vertices number at most
         :data:`EXACT_BORDER_SHARE` of ``faces``
@@ -74,9 +73,9 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     budget = EXACT_BORDER_SHARE * faces
     if boundary is None:
         boundary = boundary_kept(mesh, faces, settings.preserve_boundary)
-    keep_boundary, boundary = boundary
+    keep_boundary, boundary_count = boundary
     borders = find_border_vertices(mesh) if split else np.zeros(0, np.int64)
-    if split and len(borders) + (boundary if keep_boundary else 0) > budget:
+    if split and len(borders) + (boundary_count if keep_boundary else 0) > budget:
         # borders too long for this face budget: locked border vertices would leave the decimation
         # only long slivers; decimate the whole mesh at once (still no crack: one connected surface)
         warnings.warn(f"level {name or faces}: {faces:,} faces are too few to keep the segment borders "
@@ -91,7 +90,7 @@ def decimate(mesh: Mesh, faces: int, settings: Lods, exact_borders: bool = True,
     # selection (see _collapse). Its vertices moved to MeshLab's optimal positions leave the surface
     # where the edge is ragged (the trim's holes in the noise); collapsed onto one of the two vertices
     # of their edge, they stay on it
-    free_boundary = not keep_boundary and boundary > 0
+    free_boundary = not keep_boundary and boundary_count > 0
     options = dict(targetfacenum=int(faces), qualitythr=settings.quality_threshold,
                    preserveboundary=not free_boundary,
                    boundaryweight=settings.boundary_weight, preservenormal=settings.preserve_normals,
