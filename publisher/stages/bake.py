@@ -210,8 +210,7 @@ def bake(target: Mesh, source: Mesh, *, size: int = 2048, padding: int = 4,
     if target.uvs is None or target.n_faces == 0:
         raise StageError("the bake target needs wedge UVs (run unwrap first)")
     if source.is_point_cloud:
-        if source.colors is None:
-            raise StageError("the colour source has neither vertex colours nor a texture")
+        source_attribute(source)  # a cloud without colour is the same error as for MeshLab's bake
         image, coloured = _nearest_bake(target, source, size, max_distance,
                                         index if index is not None else cKDTree(source.vertices, copy_data=False))
         fill = np.rint(image[coloured].mean(axis=0)).astype(np.uint8) if coloured.any() else None

@@ -318,3 +318,22 @@ def test_bali_mask_texture_survives_decimation():
     assert error < 8, error
     # the mask's painted colours (red, green, ochre) are still there, not a grey average
     assert sampled.std(axis=0).min() > 20
+
+
+def test_a_point_cloud_is_baked_without_meshlab_to_the_texels_meshlab_gives(full, unwrapped, monkeypatch):
+    """A cloud's bake takes each texel's nearest point through a k-d tree, not a MeshLab copy of the
+    cloud (a survey-size one held 15.88 GiB in the bake): the same colours as MeshLab's transfer."""
+    import publisher.stages.bake as bake_module
+    from publisher.stages.bake import coverage
+
+    cloud = Mesh(vertices=full.vertices, colors=full.colors)
+    meshlab_image = bake_module._meshlab_bake(unwrapped, cloud, 256, 0.02)
+
+    def refused(*args, **kwargs):
+        raise AssertionError("a point cloud went to MeshLab")
+
+    monkeypatch.setattr(bake_module, "_meshlab_bake", refused)
+    ours = bake(unwrapped, cloud, size=256, padding=0).image
+    covered = coverage(unwrapped.uvs, 256, 256) > 0
+    same = np.all(ours[covered].astype(int) == meshlab_image[covered].astype(int), axis=1)
+    assert same.mean() > 0.99, same.mean()  # 99.8 %: texels on a chart edge may pick another face
